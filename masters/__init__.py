@@ -1,0 +1,1 @@
+"""stackcad master shapes: parametric mechanisms placed on a Stack (installed as ``stackcad.masters``)."""
