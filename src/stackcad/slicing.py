@@ -1,0 +1,139 @@
+"""B-rep faces -> per-sheet footprints of one part.
+
+A part is a prism stack: its horizontal faces lie on sheet boundaries and its side faces
+are vertical. Walking the horizontal faces bottom-up gives the cross-section in every
+sheet (a downward-facing face starts material, an upward-facing one ends it), without
+meshing and without boolean sections; the vertical faces' bottom edges give the exact
+outline edges (lines, arcs, splines) kept for output.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+
+from shapely.geometry import Polygon
+from shapely.ops import unary_union
+
+from .errors import PartError, fmt_point
+from .geometry import clean, edge_points, face_polygon
+from .sheetmap import ExactEdge
+
+NORMAL_TOL = 1e-6
+"""|n_z| below this is vertical, above 1 - this is horizontal."""
+
+
+@dataclass
+class PartSlices:
+    """Where a part lies in the stack."""
+
+    lo: int
+    hi: int
+    footprints: dict[int, object]  # sheet -> shapely (Multi)Polygon
+    edges: dict[int, list[ExactEdge]] = field(default_factory=dict)
+
+
+def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap: float) -> PartSlices:
+    """Footprints of ``shape`` per sheet; ``boundaries`` are the sheet boundary heights z_0..z_n."""
+    levels: dict[int, list[tuple[int, object]]] = {}  # boundary index -> [(+1 down / -1 up, polygon)]
+    side_faces = []
+    for face in shape.faces():
+        kind, nz = _orientation(face)
+        c = face.center()
+        if kind == "horizontal":
+            b = _boundary_index(c.Z, boundaries, snap)
+            if b is None:
+                sheet = _sheet_at(c.Z, boundaries)
+                raise PartError(
+                    f"part '{name}' has a horizontal face at z = {c.Z:.3f} mm inside sheet {sheet} "
+                    f"(sheet boundaries {boundaries[sheet]:.3f} and {boundaries[sheet + 1]:.3f}) at "
+                    f"{fmt_point(c.X, c.Y)}: snap it to a sheet boundary, e.g. build it with "
+                    f"stack.extrude(sketch, sheets=...)"
+                    if sheet is not None
+                    else f"part '{name}' has a horizontal face at z = {c.Z:.3f} mm at {fmt_point(c.X, c.Y)}, "
+                    f"outside the stack (0 .. {boundaries[-1]:.3f} mm): move it into the stack"
+                )
+            levels.setdefault(b, []).append((1 if nz < 0 else -1, face_polygon(face, tolerance)))
+        elif kind == "vertical":
+            side_faces.append(face)
+        else:
+            sheet = _sheet_at(c.Z, boundaries)
+            where = f"sheet {sheet}" if sheet is not None else f"z = {c.Z:.2f} mm"
+            raise PartError(
+                f"part '{name}' has a {kind} side face in {where} at {fmt_point(c.X, c.Y)}: "
+                f"laser cuts are vertical, so side faces must be vertical (remove the taper, "
+                f"chamfer or fillet on edges that are not vertical)"
+            )
+    if not levels:
+        raise PartError(f"part '{name}' has no horizontal faces: it is not a prism on the sheets")
+
+    footprints: dict[int, object] = {}
+    current = Polygon()
+    order = sorted(levels)
+    for b in order:
+        ups = unary_union([p for s, p in levels[b] if s < 0])
+        downs = unary_union([p for s, p in levels[b] if s > 0])
+        current = clean(current.difference(ups).union(downs))
+        nxt = order[order.index(b) + 1] if b != order[-1] else b
+        for sheet in range(b, nxt):
+            if not current.is_empty:
+                footprints[sheet] = current
+    if not footprints:
+        raise PartError(f"part '{name}' is empty: its faces enclose no material")
+    lo, hi = min(footprints), max(footprints)
+    return PartSlices(lo, hi, footprints, _side_edges(name, side_faces, boundaries, tolerance, snap))
+
+
+def _orientation(face) -> tuple[str, float]:
+    """'horizontal', 'vertical', or why not ('tapered', 'chamfered', 'filleted'), and n_z."""
+    if face.geom_type.name == "PLANE":
+        nz = face.normal_at().Z
+        if abs(nz) > 1 - NORMAL_TOL:
+            return "horizontal", nz
+        if abs(nz) < NORMAL_TOL:
+            return "vertical", nz
+        return ("chamfered" if abs(nz) > 0.5 else "tapered"), nz
+    samples = [face.normal_at(u, v).Z for u in (0.1, 0.5, 0.9) for v in (0.1, 0.5, 0.9)]
+    if all(abs(z) < NORMAL_TOL for z in samples):
+        return "vertical", 0.0
+    kind = "tapered" if face.geom_type.name == "CONE" else "filleted or curved"
+    return kind, max(samples, key=abs)
+
+
+def _side_edges(name, faces, boundaries, tolerance, snap) -> dict[int, list[ExactEdge]]:
+    """Exact outline edges per sheet: the bottom edge of each vertical face, for each sheet it spans."""
+    out: dict[int, list[ExactEdge]] = {}
+    for face in faces:
+        bb = face.bounding_box()
+        lo = _boundary_index(bb.min.Z, boundaries, snap)
+        hi = _boundary_index(bb.max.Z, boundaries, snap)
+        if lo is None or hi is None:
+            continue
+        bottom = [e for e in face.edges() if abs(e.bounding_box().max.Z - bb.min.Z) <= snap]
+        for e in bottom:
+            exact = _exact_edge(name, e, tolerance)
+            for sheet in range(lo, hi):
+                out.setdefault(sheet, []).append(exact)
+    return out
+
+
+def _exact_edge(name: str, edge, tolerance: float) -> ExactEdge:
+    kind = edge.geom_type.name.lower()
+    pts = tuple(edge_points(edge, tolerance))
+    if kind == "circle":
+        c = edge.arc_center
+        return ExactEdge(name, "arc" if not edge.is_closed else "circle", pts, (c.X, c.Y), edge.radius)
+    return ExactEdge(name, kind, pts)
+
+
+def _boundary_index(z: float, boundaries: list[float], snap: float) -> int | None:
+    i = bisect.bisect_left(boundaries, z - snap)
+    if i < len(boundaries) and abs(boundaries[i] - z) <= snap:
+        return i
+    return None
+
+
+def _sheet_at(z: float, boundaries: list[float]) -> int | None:
+    if z < boundaries[0] or z > boundaries[-1]:
+        return None
+    return min(bisect.bisect_right(boundaries, z) - 1, len(boundaries) - 2)

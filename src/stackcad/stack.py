@@ -1,0 +1,505 @@
+"""The stack DSL: sheets, parts snapped to them, and the bodies they weld into.
+
+A ``Stack`` is the model a user writes with build123d::
+
+    stack = Stack(sheets=3, thickness=2.8, size=(200, 50))
+    blade = stack.extrude(outline, sheets=0, name="blade")
+    top = stack.extrude(outline, sheets=1, name="top_blade")
+    stack.loosen(blade, top)
+
+The work area spans x 0..width, y 0..height; sheet 0 lies on the table at z = 0.
+Parts that touch weld into one body (the paper's editor default); ``loosen`` and ``weld``
+change that. Part names, bodies and spans live here, never in ``Shape.label`` alone:
+build123d drops labels through booleans.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Iterable, Sequence, Union
+
+from shapely import STRtree
+from shapely.geometry import box
+from shapely.ops import unary_union
+
+from .errors import BodyError, OverlapError, PartError, SketchError, StackDefinitionError, fmt_point
+from .geometry import polygons
+from .process import DEFAULT_PROCESS, Process
+from .sheetmap import Region, SheetMap
+
+SheetsLike = Union[int, tuple[int, int]]
+"""``1`` is sheet 1 alone; ``(0, 2)`` is sheets 0 to 2 inclusive."""
+
+TOUCH = 1e-3
+"""Overlap length (mm) or area (mm^2) below which parts do not touch."""
+
+
+class StackWarning(UserWarning):
+    """A stack the paper's process may not handle well (thin sheets, tall stacks)."""
+
+
+@dataclass(frozen=True)
+class Sheet:
+    index: int
+    z: float
+    thickness: float
+
+    @property
+    def top(self) -> float:
+        return self.z + self.thickness
+
+
+@dataclass
+class Part:
+    """A named part: its build123d shape and where it lies in the stack."""
+
+    name: str
+    shape: object
+    lo: int
+    hi: int
+    footprints: dict  # sheet -> shapely geometry
+    edges: dict  # sheet -> [ExactEdge]
+
+    @property
+    def sheets(self) -> range:
+        return range(self.lo, self.hi + 1)
+
+
+@dataclass(frozen=True)
+class Body:
+    """Parts that come out as one rigid piece."""
+
+    name: str
+    parts: tuple[str, ...]
+
+
+PartRef = Union[str, Part, object]
+
+
+class Stack:
+    """A stack of acrylic sheets and the parts built in it.
+
+    Args:
+        sheets: number of sheets. Defaults to 3.
+        thickness: one thickness for all sheets, or one per sheet (bottom first), in mm.
+            Defaults to 3.0.
+        size: work area (width, height) in mm; it spans (0, 0)..(width, height).
+            Defaults to (200, 50).
+        name: used for output file names. Defaults to "stack".
+        tolerance: chordal tolerance for discretising curves, mm. Defaults to 0.01.
+        snap: how far a horizontal face may sit from a sheet boundary, mm. Defaults to 1e-3.
+        process: process constants for warnings about limits. Defaults to PROCESS.md's.
+    """
+
+    def __init__(
+        self,
+        sheets: int = 3,
+        thickness: float | Sequence[float] = 3.0,
+        size: tuple[float, float] = (200.0, 50.0),
+        *,
+        name: str = "stack",
+        tolerance: float = 0.01,
+        snap: float = 1e-3,
+        process: Process = DEFAULT_PROCESS,
+    ):
+        if not isinstance(sheets, int) or isinstance(sheets, bool) or sheets < 1:
+            raise StackDefinitionError(f"sheets must be a whole number >= 1, got {sheets!r}")
+        if isinstance(thickness, (int, float)):
+            thicknesses = [float(thickness)] * sheets
+        else:
+            thicknesses = [float(t) for t in thickness]
+            if len(thicknesses) != sheets:
+                raise StackDefinitionError(
+                    f"{len(thicknesses)} thicknesses given for {sheets} sheets: give one per sheet, bottom first"
+                )
+        for i, t in enumerate(thicknesses):
+            if not t > 0:
+                raise StackDefinitionError(f"sheet {i} has thickness {t} mm: thicknesses must be positive")
+        width, height = (float(v) for v in size)
+        if not (width > 0 and height > 0):
+            raise StackDefinitionError(f"work area size must be positive, got {size!r}")
+        if tolerance <= 0:
+            raise StackDefinitionError(f"tolerance must be positive, got {tolerance}")
+        self.name = name
+        self.width, self.height = width, height
+        self.tolerance = tolerance
+        self.snap = snap
+        self.process = process
+        z = 0.0
+        self.sheets: list[Sheet] = []
+        for i, t in enumerate(thicknesses):
+            self.sheets.append(Sheet(i, z, t))
+            z += t
+        for s in self.sheets:
+            if s.thickness < process.min_sheet_thickness:
+                warnings.warn(
+                    f"sheet {s.index} is {s.thickness} mm thick: sheets under "
+                    f"{process.min_sheet_thickness} mm bend along welds (paper)",
+                    StackWarning,
+                    stacklevel=2,
+                )
+        if z > process.max_stack_height:
+            warnings.warn(
+                f"the stack is {z:.1f} mm tall: above {process.max_stack_height} mm welds bubble (paper); "
+                f"split the job into stages",
+                StackWarning,
+                stacklevel=2,
+            )
+        self._parts: dict[str, Part] = {}
+        self._by_id: dict[int, str] = {}
+        self._loose: set[frozenset[str]] = set()
+        self._welded: set[frozenset[str]] = set()
+
+    # -- sheets -------------------------------------------------------------------
+    @property
+    def boundaries(self) -> list[float]:
+        """Heights of the sheet boundaries, z_0 = 0 .. top of the stack."""
+        return [s.z for s in self.sheets] + [self.sheets[-1].top]
+
+    @property
+    def thicknesses(self) -> list[float]:
+        return [s.thickness for s in self.sheets]
+
+    @property
+    def height_mm(self) -> float:
+        return self.boundaries[-1]
+
+    @property
+    def center(self) -> tuple[float, float]:
+        """Centre of the work area, handy for ``Pos(*stack.center)``."""
+        return (self.width / 2, self.height / 2)
+
+    # -- parts --------------------------------------------------------------------
+    def extrude(self, sketch, sheets: SheetsLike = 0, name: str | None = None):
+        """Extrude a horizontal build123d Sketch or Face onto sheets, snapped to their boundaries.
+
+        Args:
+            sketch: a planar, horizontal Sketch/Face (its height does not matter).
+            sheets: ``1`` is sheet 1 alone; ``(0, 2)`` is sheets 0 to 2 inclusive.
+            name: the part's name. Defaults to ``part<N>``.
+
+        Returns:
+            The build123d Part, labelled with its name.
+        """
+        import build123d as bd
+
+        lo, hi = self._sheet_range(sheets, name)
+        faces = list(getattr(sketch, "faces", lambda: [])())
+        if not faces:
+            raise SketchError(f"part '{name or '?'}': stack.extrude needs a Sketch or Face, got {type(sketch).__name__}")
+        z0 = None
+        for f in faces:
+            c = f.center()
+            if f.geom_type.name != "PLANE":
+                raise SketchError(
+                    f"part '{name or '?'}': the sketch is not planar at {fmt_point(c.X, c.Y)}: draw it on Plane.XY"
+                )
+            if abs(abs(f.normal_at().Z) - 1) > 1e-6:
+                raise SketchError(
+                    f"part '{name or '?'}': the sketch is not horizontal at {fmt_point(c.X, c.Y)}: "
+                    f"draw it on Plane.XY (or a plane parallel to it)"
+                )
+            bb = f.bounding_box()
+            if bb.max.Z - bb.min.Z > 1e-6 or (z0 is not None and abs(bb.min.Z - z0) > 1e-6):
+                raise SketchError(f"part '{name or '?'}': the sketch's faces lie at different heights: keep them in one plane")
+            z0 = bb.min.Z
+        bottom, top = self.sheets[lo].z, self.sheets[hi].top
+        moved = [f.moved(bd.Location((0, 0, bottom - z0))) for f in faces]
+        solid = bd.extrude(bd.Sketch(moved) if len(moved) > 1 else moved[0], amount=top - bottom, dir=(0, 0, 1))
+        return self._register(solid, name)
+
+    def add(self, shape, name: str | None = None, *, bodies_by: str | None = None):
+        """Add a prismatic build123d (or CadQuery) shape already placed on sheet boundaries.
+
+        Args:
+            shape: a build123d Part/Solid/Compound, or anything whose ``.wrapped`` is an OCP
+                ``TopoDS_Shape`` (CadQuery shapes; a Workplane's solids).
+            name: the part's name; a compound's children get ``name.0``, ``name.1``...
+                when added with ``bodies_by``. Defaults to ``part<N>``.
+            bodies_by: ``"color"`` adds each child solid as its own part; children of the
+                same colour weld into one body, different colours stay loose (the paper's rule).
+
+        Returns:
+            The build123d shape (or the list of child shapes with ``bodies_by``).
+        """
+        shape = _as_build123d(shape, name)
+        if bodies_by is None:
+            return self._register(shape, name)
+        if bodies_by != "color":
+            raise BodyError(f"bodies_by must be 'color', got {bodies_by!r}")
+        base = name or f"part{len(self._parts) + 1}"
+        children = list(shape.solids())
+        added, colours = [], {}
+        for i, child in enumerate(children):
+            colour = getattr(child, "color", None) or getattr(shape, "color", None)
+            key = _colour_key(colour)
+            added.append(self._register(child, f"{base}.{i}"))
+            colours[f"{base}.{i}"] = key
+        names = list(colours)
+        for i, a in enumerate(names):
+            for b in names[i + 1 :]:
+                (self._welded if colours[a] == colours[b] else self._loose).add(frozenset((a, b)))
+        self._invalidate()
+        return added
+
+    def _register(self, shape, name: str | None):
+        from .slicing import slice_part
+
+        name = name or f"part{len(self._parts) + 1}"
+        if name in self._parts:
+            raise PartError(f"the name '{name}' is used twice: give each part its own name")
+        sl = slice_part(name, shape, self.boundaries, self.tolerance, self.snap)
+        part = Part(name, shape, sl.lo, sl.hi, sl.footprints, sl.edges)
+        self._check_inside(part)
+        self._check_overlaps(part)
+        try:
+            shape.label = name
+        except AttributeError:
+            pass
+        self._parts[name] = part
+        self._by_id[id(shape)] = name
+        self._invalidate()
+        return shape
+
+    def _check_inside(self, part: Part) -> None:
+        area = box(0, 0, self.width, self.height).buffer(self.snap)
+        for sheet, fp in part.footprints.items():
+            outside = fp.difference(area)
+            if outside.area > TOUCH:
+                p = outside.representative_point()
+                raise PartError(
+                    f"part '{part.name}' lies outside the {self.width:g} x {self.height:g} mm work area in "
+                    f"sheet {sheet} at {fmt_point(p.x, p.y)}: move it inside (0, 0)..({self.width:g}, {self.height:g})"
+                )
+
+    def _check_overlaps(self, part: Part) -> None:
+        for other in self._parts.values():
+            for sheet in set(part.footprints) & set(other.footprints):
+                shared = part.footprints[sheet].intersection(other.footprints[sheet])
+                if shared.area > TOUCH:
+                    p = shared.representative_point()
+                    raise OverlapError(
+                        f"parts '{other.name}' and '{part.name}' overlap in sheet {sheet} at "
+                        f"{fmt_point(p.x, p.y)} ({shared.area:.2f} mm^2): make them disjoint "
+                        f"(subtract one from the other) or put them on different sheets"
+                    )
+
+    @property
+    def parts(self) -> list[Part]:
+        return list(self._parts.values())
+
+    def part(self, ref: PartRef) -> Part:
+        """The Part record for a name, a Part, or the shape ``extrude``/``add`` returned."""
+        if isinstance(ref, Part):
+            return ref
+        if isinstance(ref, str):
+            if ref not in self._parts:
+                raise BodyError(f"no part named '{ref}' (parts: {', '.join(self._parts) or 'none'})")
+            return self._parts[ref]
+        name = self._by_id.get(id(ref))
+        if name is None:
+            raise BodyError(f"{type(ref).__name__} object is not a part of this stack: add it first")
+        return self._parts[name]
+
+    # -- bodies -------------------------------------------------------------------
+    def loosen(self, *parts: PartRef) -> None:
+        """Disconnect the given parts from each other (the paper's loosen tool).
+
+        ``loosen(a, b, c)`` disconnects every pair among them; ``loosen(a)`` alone
+        disconnects ``a`` from every part it touches.
+        """
+        if len(parts) == 1:
+            name = self.part(parts[0]).name
+            pairs = [frozenset(p) for p in self.touching() if name in p]
+        else:
+            names = self._names(parts, "loosen")
+            pairs = [frozenset((a, b)) for i, a in enumerate(names) for b in names[i + 1 :]]
+        for pair in pairs:
+            self._welded.discard(pair)
+            self._loose.add(pair)
+        self._invalidate()
+
+    def weld(self, *parts: PartRef) -> None:
+        """Weld the given parts into one body, whether or not they touch directly."""
+        names = self._names(parts, "weld")
+        for i, a in enumerate(names):
+            for b in names[i + 1 :]:
+                pair = frozenset((a, b))
+                self._loose.discard(pair)
+                self._welded.add(pair)
+        self._invalidate()
+
+    def _names(self, parts: Iterable[PartRef], verb: str) -> list[str]:
+        names = [self.part(p).name for p in parts]
+        if len(names) < 2:
+            raise BodyError(f"stack.{verb} needs at least two parts, got {len(names)}")
+        return names
+
+    def touching(self) -> list[tuple[str, str]]:
+        """Pairs of parts that touch: area across adjacent sheets, or a shared edge in one sheet."""
+        pairs: set[tuple[str, str]] = set()
+        entries = [(p.name, s, fp) for p in self._parts.values() for s, fp in p.footprints.items()]
+        if not entries:
+            return []
+        tree = STRtree([fp for _, _, fp in entries])
+        for i, (a, sa, fa) in enumerate(entries):
+            for j in tree.query(fa, predicate="intersects"):
+                b, sb, fb = entries[int(j)]
+                if b == a or (min(a, b), max(a, b)) in pairs:
+                    continue
+                if abs(sa - sb) == 1 and fa.intersection(fb).area > TOUCH:
+                    pairs.add((min(a, b), max(a, b)))
+                elif sa == sb and fa.boundary.intersection(fb.boundary).length > TOUCH:
+                    pairs.add((min(a, b), max(a, b)))
+        return sorted(pairs)
+
+    @cached_property
+    def bodies(self) -> list[Body]:
+        """Weld groups: touching parts unless loosened, plus forced welds. Named after their first part."""
+        order = list(self._parts)
+        parent = {n: n for n in order}
+
+        def find(n):
+            while parent[n] != n:
+                parent[n] = parent[parent[n]]
+                n = parent[n]
+            return n
+
+        links = [p for p in self.touching() if frozenset(p) not in self._loose]
+        links += [tuple(p) for p in self._welded]
+        for a, b in links:
+            ra, rb = find(a), find(b)
+            if ra != rb:
+                # the earlier-added part names the body
+                if order.index(ra) < order.index(rb):
+                    parent[rb] = ra
+                else:
+                    parent[ra] = rb
+        groups: dict[str, list[str]] = {}
+        for n in order:
+            groups.setdefault(find(n), []).append(n)
+        return [Body(root, tuple(members)) for root, members in groups.items()]
+
+    def body_of(self, ref: PartRef) -> Body:
+        name = self.part(ref).name
+        return next(b for b in self.bodies if name in b.parts)
+
+    # -- sheet maps ---------------------------------------------------------------
+    def sheet_map(self, index: int) -> SheetMap:
+        """The regions of sheet ``index``: each body's material, and surplus (the rest)."""
+        if not 0 <= index < len(self.sheets):
+            raise StackDefinitionError(f"sheet {index} does not exist: the stack has sheets 0..{len(self.sheets) - 1}")
+        return self._sheet_maps[index]
+
+    def sheet_maps(self) -> list[SheetMap]:
+        return list(self._sheet_maps)
+
+    @cached_property
+    def _sheet_maps(self) -> list[SheetMap]:
+        if not self._parts:
+            raise StackDefinitionError(
+                f"stack '{self.name}' has no parts: add some with stack.extrude(...) or stack.add(...)"
+            )
+        body_of = {p: b.name for b in self.bodies for p in b.parts}
+        area = box(0, 0, self.width, self.height)
+        maps = []
+        for sheet in self.sheets:
+            by_body: dict[str, list] = {}
+            edges = []
+            for part in self._parts.values():
+                fp = part.footprints.get(sheet.index)
+                if fp is not None:
+                    by_body.setdefault(body_of[part.name], []).append(fp)
+                    edges.extend(part.edges.get(sheet.index, []))
+            regions = []
+            for body in sorted(by_body):
+                merged = unary_union(by_body[body]).intersection(area)
+                regions += [Region(body, p) for p in polygons(merged)]
+            used = unary_union([r.polygon for r in regions]) if regions else None
+            rest = area.difference(used) if used is not None else area
+            regions += [Region(None, p) for p in polygons(rest) if p.area > TOUCH]
+            maps.append(SheetMap(sheet.index, sheet.z, sheet.thickness, self.width, self.height, regions, edges))
+        return maps
+
+    def _invalidate(self) -> None:
+        self.__dict__.pop("bodies", None)
+        self.__dict__.pop("_sheet_maps", None)
+
+    def _sheet_range(self, sheets: SheetsLike, name: str | None) -> tuple[int, int]:
+        if isinstance(sheets, int) and not isinstance(sheets, bool):
+            lo = hi = sheets
+        else:
+            try:
+                lo, hi = (int(s) for s in sheets)
+            except (TypeError, ValueError):
+                raise PartError(
+                    f"part '{name or '?'}': sheets must be a sheet index or a (first, last) pair, got {sheets!r}"
+                ) from None
+        n = len(self.sheets)
+        if not (0 <= lo <= hi < n):
+            raise PartError(
+                f"part '{name or '?'}': sheets={sheets!r} is not in this stack, which has sheets 0..{n - 1}"
+            )
+        return lo, hi
+
+    # -- compile and display -----------------------------------------------------
+    def compile(self, material: str | None = None, machine: str | None = None, stages: str = "auto", **options):
+        """Plan the laser job for this stack; see ``stackcad.plan.compile_stack``."""
+        from .plan import compile_stack
+
+        return compile_stack(self, material=material, machine=machine, stages=stages, **options)
+
+    def summary(self) -> str:
+        lines = [
+            f"stack '{self.name}': {len(self.sheets)} sheets "
+            f"({', '.join(f'{t:g}' for t in self.thicknesses)} mm), work area {self.width:g} x {self.height:g} mm"
+        ]
+        lines.append(f"parts ({len(self._parts)}): " + ", ".join(f"{p.name} [{_span(p)}]" for p in self.parts))
+        for b in self.bodies:
+            lines.append(f"body '{b.name}': {', '.join(b.parts)}")
+        for m in self.sheet_maps():
+            counts = {lab: sum(1 for r in m.regions if r.label == lab) for lab in m.labels}
+            desc = ", ".join(f"{'surplus' if k is None else k} x{v}" for k, v in counts.items())
+            lines.append(f"sheet {m.index}: {len(m.regions)} regions ({desc})")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return f"Stack(sheets={len(self.sheets)}, thickness={self.thicknesses}, size=({self.width:g}, {self.height:g}), parts={len(self._parts)})"
+
+
+def _span(p: Part) -> str:
+    return f"sheet {p.lo}" if p.lo == p.hi else f"sheets {p.lo}-{p.hi}"
+
+
+def _colour_key(colour) -> tuple | None:
+    if colour is None:
+        return None
+    try:
+        return tuple(round(float(c), 3) for c in tuple(colour))
+    except TypeError:
+        return (str(colour),)
+
+
+def _as_build123d(shape, name: str | None):
+    """build123d shapes pass through; CadQuery objects are re-wrapped via their OCP shape."""
+    import build123d as bd
+
+    if isinstance(shape, bd.Shape):
+        return shape
+    vals = getattr(shape, "vals", None)  # a CadQuery Workplane: take its solids
+    if callable(vals):
+        objs = [o for o in vals() if hasattr(o, "wrapped")]
+        if not objs:
+            raise PartError(f"part '{name or '?'}': the Workplane holds no solids")
+        wrapped = [bd.Solid(o.wrapped) if o.wrapped.ShapeType().name == "TopAbs_SOLID" else bd.Shape.cast(o.wrapped) for o in objs]
+        return wrapped[0] if len(wrapped) == 1 else bd.Compound(wrapped)
+    from OCP.TopoDS import TopoDS_Shape
+
+    wrapped = getattr(shape, "wrapped", None)
+    if isinstance(wrapped, TopoDS_Shape):
+        return bd.Compound.cast(wrapped) if hasattr(bd.Compound, "cast") else bd.Shape.cast(wrapped)
+    raise PartError(
+        f"part '{name or '?'}': cannot add a {type(shape).__name__}: give a build123d shape or a CadQuery object"
+    )
