@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 
+from shapely import set_precision
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.validation import make_valid
 
@@ -20,9 +21,14 @@ def edge_points(edge, tolerance: float) -> list[Point2]:
     from OCP.GeomAbs import GeomAbs_Line
     from OCP.TopAbs import TopAbs_REVERSED
 
+    from OCP.GeomAbs import GeomAbs_Circle
+
     topo = getattr(edge, "wrapped", edge)
     curve = BRepAdaptor_Curve(topo)
     first, last = curve.FirstParameter(), curve.LastParameter()
+    if curve.GetType() == GeomAbs_Circle:
+        pts = _circle_points(curve, first, last, tolerance)
+        return pts[::-1] if topo.Orientation() == TopAbs_REVERSED else pts
     if curve.GetType() == GeomAbs_Line:
         params = [first, last]
     else:
@@ -39,6 +45,27 @@ def edge_points(edge, tolerance: float) -> list[Point2]:
     if topo.Orientation() == TopAbs_REVERSED:
         pts.reverse()
     return pts
+
+
+def _circle_points(curve, first: float, last: float, tolerance: float) -> list[Point2]:
+    """Points of a circular arc on a grid of angles fixed by the circle alone.
+
+    Two edges on the same circle (a hole and the axle filling it) then share their
+    vertices, so their polygons meet exactly instead of along two different chords.
+    """
+    circ = curve.Circle()
+    c, r = circ.Location(), circ.Radius()
+    cx, cy = c.X(), c.Y()
+    sense = 1.0 if circ.Axis().Direction().Z() > 0 else -1.0
+    p0 = curve.Value(first)
+    a0 = math.atan2(p0.Y() - cy, p0.X() - cx)
+    a1 = a0 + sense * (last - first)
+    step = 2 * math.pi / circle_segments(r, tolerance)
+    lo, hi = sorted((a0, a1))
+    grid = [k * step for k in range(math.floor(lo / step) + 1, math.ceil(hi / step))]
+    grid = [a for a in grid if lo + 1e-9 < a < hi - 1e-9]
+    angles = [a0] + (grid if sense > 0 else grid[::-1]) + [a1]
+    return [(cx + r * math.cos(a), cy + r * math.sin(a)) for a in angles]
 
 
 def wire_ring(wire, tolerance: float) -> list[Point2]:
@@ -74,10 +101,15 @@ def face_polygon(face, tolerance: float):
     return clean(poly)
 
 
+GRID = 1e-6
+"""Coordinates are snapped to this grid (mm) so shared outlines compare exactly."""
+
+
 def clean(geom):
-    """Valid polygonal geometry only (drops slivers of lower dimension)."""
+    """Valid polygonal geometry only, on the coordinate grid (drops lower-dimension slivers)."""
     if not geom.is_valid:
         geom = make_valid(geom)
+    geom = set_precision(geom, GRID)
     polys = polygons(geom)
     return MultiPolygon(polys) if len(polys) != 1 else polys[0]
 

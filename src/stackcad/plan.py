@@ -1,0 +1,712 @@
+"""Planning: sheet maps -> cut, weld, release and heal operations, in stages (PROCESS.md).
+
+The planner works on the *arrangement* of a stage: every boundary between different
+labels in the stage's new sheets (plus interior weld paths), noded into segments. A
+segment has one label per sheet on each side, so each question PROCESS.md asks becomes a
+lookup along the segment's column of sheets:
+
+- which sheets need a sever here (labels differ) -> the op's depth ``k`` (the lowest);
+- which interfaces the op fuses, on which side, and whether that fusion is wanted
+  (one body on both sheets), unwanted (needs a release) or harmless;
+- which sheets above ``k`` it severs through one body (needs a heal, only on the top).
+
+Welds come from the design's overlaps: every connected overlap of one body between two
+adjacent sheets gets a weld, preferably by turning a boundary cut on its edge into a weld,
+otherwise by an open interior weld path (open, so it cannot cut a piece out of the sheet).
+Segments with the same decisions merge back into paths, kerf compensation moves paths on
+part/surplus boundaries into the surplus, and releases and heals follow their parents.
+
+Stages: one, unless a heal would be needed below the top or surplus would be trapped; the
+planner then splits the stack after that sheet and plans again (fewest stages first).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Iterable
+
+import shapely
+from shapely import STRtree
+from shapely.geometry import LineString, Point, Polygon
+from shapely.ops import linemerge, substring, unary_union
+
+from .errors import PlanError, fmt_point
+from .geometry import GRID, polygons
+from .ops import Op, Stage
+from .process import Process
+from .sheetmap import OUTSIDE, SheetMap
+
+
+class _Void:
+    """Label of material removed between stages."""
+
+    def __repr__(self) -> str:
+        return "VOID"
+
+
+VOID = _Void()
+SAMPLE = 0.02
+"""Distance (mm) either side of a segment at which its labels are read."""
+MIN_WELD_AREA = 0.5
+"""Overlaps smaller than this (mm^2) are not welded."""
+
+
+@dataclass
+class Segment:
+    """A piece of the stage's arrangement with uniform labels along it."""
+
+    line: LineString
+    left: tuple  # label per sheet (index = sheet), left of the line's direction
+    right: tuple
+    weld_at: int | None = None  # upper sheet of an interior weld laid along it
+    # decisions
+    kind: str = "cut"
+    k: int = 0
+
+    @property
+    def required(self) -> list[int]:
+        return [i for i, (a, b) in enumerate(zip(self.left, self.right)) if a != b and a is not VOID and b is not VOID]
+
+    def side(self, name: str) -> tuple:
+        return self.left if name == "left" else self.right
+
+
+@dataclass
+class Hint:
+    """Why the current stages do not work: a sheet that must be the top of a stage."""
+
+    sheet: int
+    reason: str
+
+
+@dataclass
+class StagePlan:
+    ops: list[Op]
+    hints: list[Hint] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+
+# ----------------------------------------------------------------------------------------
+# entry points
+
+
+def compile_stack(stack, material=None, machine=None, stages="auto", **options):
+    """Compile a Stack into a Job. See ``Stack.compile``."""
+    from .job import Job
+    from .provenance import provenance
+
+    process, material_name, machine_name, extras = _settings(material, machine, stack.process)
+    maps = stack.sheet_maps()
+    bodies = {b.name: list(b.parts) for b in stack.bodies}
+    ops, stage_list, warnings = plan(maps, process, stages=stages, **options)
+    job = Job(
+        name=stack.name,
+        sheet_maps=maps,
+        bodies=bodies,
+        stages=stage_list,
+        ops=ops,
+        process=process,
+        material=material_name,
+        machine=machine_name,
+        provenance=provenance(),
+        extras=extras,
+    )
+    job.warnings = warnings
+    return job
+
+
+def _settings(material, machine, default: Process):
+    """Process numbers from the material profile when profiles are available."""
+    try:
+        from .profiles import load_machine, load_material
+    except ImportError:  # profiles not installed yet: PROCESS.md defaults
+        return default, material or "default", machine or "default", {}
+    try:
+        mat = load_material(material) if material is not None else load_material(None)
+        mach = load_machine(machine) if machine is not None else load_machine(None)
+    except TypeError:
+        mat = load_material(material or "acrylic-3mm")
+        mach = load_machine(machine or "uls-vls3.50")
+    return mat.process, mat.name, mach.name, {}
+
+
+def plan(maps: list[SheetMap], process: Process, stages: str | list[list[int]] = "auto", max_rounds: int | None = None):
+    """Ops, stages and warnings for the design ``maps``.
+
+    Args:
+        stages: ``"auto"`` (fewest stages that pass), ``"incremental"`` (one per sheet),
+            or explicit stages as lists of the sheets each adds, bottom first.
+    """
+    from .simulate import simulate
+
+    n = len(maps)
+    if stages == "incremental":
+        breaks = set(range(n - 1))
+    elif stages == "auto":
+        breaks = set()
+    elif isinstance(stages, (list, tuple)):
+        breaks = _breaks_from(stages, n)
+    else:
+        raise PlanError(f"stages must be 'auto', 'incremental' or a list of sheet groups, got {stages!r}")
+    fixed = stages != "auto"
+    reasons: dict[int, str] = {}
+    for _ in range((max_rounds or n) + 1):
+        stage_list = _stages(breaks, n, reasons)
+        ops, hints, warnings = _plan_stages(maps, process, stage_list)
+        new = {h.sheet: h.reason for h in hints if h.sheet not in breaks and h.sheet < n - 1}
+        if new and not fixed:
+            breaks |= set(new)
+            reasons.update(new)
+            continue
+        outcome = simulate(maps, ops, stage_list, process)
+        if outcome.ok:
+            _describe_removals(maps, stage_list)
+            return ops, stage_list, warnings + [p.message for p in outcome.warnings]
+        trapped = {}
+        for p in outcome.errors:
+            if p.kind == "trapped surplus" and p.sheet is not None and p.sheet < n - 1 and p.sheet not in breaks:
+                trapped[p.sheet] = f"surplus in sheet {p.sheet} at {fmt_point(*p.location)} would be trapped"
+        if trapped and not fixed:
+            breaks |= set(trapped)
+            reasons.update(trapped)
+            continue
+        if not fixed and len(breaks) < n - 1:
+            # last resort before giving up: incremental
+            missing = set(range(n - 1)) - breaks
+            breaks |= missing
+            reasons.update({s: "the job fails with fewer stages" for s in missing})
+            continue
+        lines = [p.message for p in outcome.errors] + [h.reason for h in hints]
+        raise PlanError("no plan passes verify:\n  " + "\n  ".join(dict.fromkeys(lines)))
+    raise PlanError("planning did not converge")  # pragma: no cover
+
+
+def _breaks_from(groups, n: int) -> set[int]:
+    flat = [s for g in groups for s in g]
+    if sorted(flat) != list(range(n)) or flat != sorted(flat):
+        raise PlanError(f"explicit stages must list sheets 0..{n - 1} once each, bottom first: got {groups!r}")
+    out, top = set(), -1
+    for g in groups[:-1]:
+        top += len(g)
+        out.add(top)
+    return out
+
+
+def _stages(breaks: set[int], n: int, reasons: dict[int, str]) -> list[Stage]:
+    tops = sorted(breaks) + [n - 1]
+    out, lo = [], 0
+    for idx, top in enumerate(tops):
+        new = list(range(lo, top + 1))
+        sheets = list(range(0, top + 1))
+        what = f"sheet {new[0]}" if len(new) == 1 else f"sheets {new[0]}-{new[-1]}"
+        if idx == 0:
+            instr = f"Lay {what} on the bed, bottom first, aligned to the origin corner."
+            reason = "" if len(tops) == 1 else ""
+        else:
+            instr = f"Lay {what} on top, aligned with the sheets below."
+            reason = reasons.get(lo - 1, "")
+        out.append(Stage(idx, sheets, instr, reason))
+        lo = top + 1
+    for s in out[:-1]:
+        nxt = out[s.index + 1]
+        nxt.reason = reasons.get(s.top, nxt.reason)
+    return out
+
+
+def _describe_removals(maps: list[SheetMap], stages: list[Stage]) -> None:
+    """Say what surplus to take out before each later stage (loose surplus with no body above)."""
+    for prev, stage in zip(stages, stages[1:]):
+        items = []
+        for sheet in prev.sheets:
+            for r in maps[sheet].regions:
+                if r.label is not None:
+                    continue
+                covered = any(
+                    rr.label is not None and rr.polygon.intersection(r.polygon).area > MIN_WELD_AREA
+                    for j in range(sheet + 1, prev.top + 1)
+                    for rr in maps[j].regions
+                )
+                if covered or r.polygon.area >= 0.5 * maps[sheet].width * maps[sheet].height:
+                    continue
+                p = r.polygon.representative_point()
+                items.append(f"sheet {sheet} at {fmt_point(p.x, p.y)} ({r.polygon.area:.0f} mm^2)")
+        removal = "Remove the loose surplus" + (": " + "; ".join(items) if items else "") + ". "
+        why = f" (Why a new stage: {stage.reason}.)" if stage.reason else ""
+        stage.instructions = removal + stage.instructions + why
+
+
+# ----------------------------------------------------------------------------------------
+# one pass over all stages
+
+
+def _plan_stages(maps: list[SheetMap], process: Process, stages: list[Stage]):
+    ops: list[Op] = []
+    hints: list[Hint] = []
+    warnings: list[str] = []
+    lo = 0
+    for stage in stages:
+        planner = _StagePlanner(maps, process, stage, first_new=lo, next_id=len(ops))
+        sp = planner.run()
+        ops += sp.ops
+        hints += sp.hints
+        warnings += sp.warnings
+        lo = stage.top + 1
+    return ops, hints, warnings
+
+
+class _StagePlanner:
+    """Plans one stage: the sheets ``first_new .. top`` are new; lower sheets were cut before."""
+
+    def __init__(self, maps: list[SheetMap], process: Process, stage: Stage, first_new: int, next_id: int):
+        self.maps = maps
+        self.process = process
+        self.stage = stage
+        self.top = stage.top
+        self.first_new = first_new
+        self.next_id = next_id
+        self.sheets = list(range(0, self.top + 1))
+        self._void = self._removed_surplus()
+
+    # -- labels -------------------------------------------------------------------
+    def _removed_surplus(self) -> list:
+        """Per old sheet: the surplus a user takes out between stages (no body above it)."""
+        out = []
+        for j in range(self.first_new):
+            above = unary_union([maps_geom for i in range(j + 1, self.first_new) for maps_geom in self._bodies(i)])
+            surplus = self.maps[j].geometry(None)
+            out.append(surplus.difference(above) if not above.is_empty else surplus)
+        return out
+
+    def _bodies(self, i: int):
+        return [r.polygon for r in self.maps[i].regions if r.label is not None]
+
+    def label(self, sheet: int, p: Point):
+        lab = self.maps[sheet].label_at(p.x, p.y)
+        if lab is OUTSIDE:
+            return VOID
+        if lab is None and sheet < self.first_new and self._void[sheet].covers(p):
+            return VOID
+        return lab
+
+    # -- the arrangement ----------------------------------------------------------
+    def arrangement(self, weld_lines: list[tuple[LineString, int]]) -> list[Segment]:
+        lines = []
+        for i in range(self.first_new, self.top + 1):
+            for b in self.maps[i].boundaries():
+                lines.extend(b.geometry.geoms)
+        lines += [ln for ln, _ in weld_lines]
+        if not lines:
+            return []
+        noded = shapely.set_precision(unary_union([shapely.set_precision(ln, GRID) for ln in lines]), GRID)
+        pieces = [g for g in getattr(noded, "geoms", [noded]) if g.length > 1e-9]
+        weld_tree = STRtree([ln for ln, _ in weld_lines]) if weld_lines else None
+        segments = []
+        for piece in pieces:
+            mid, lp, rp = _samples(piece)
+            left = tuple(self.label(i, lp) for i in self.sheets)
+            right = tuple(self.label(i, rp) for i in self.sheets)
+            weld_at = None
+            if weld_tree is not None:
+                for j in weld_tree.query(mid, predicate="dwithin", distance=1e-4):
+                    weld_at = weld_lines[int(j)][1]
+            seg = Segment(piece, left, right, weld_at)
+            if not seg.required and weld_at is None:
+                continue  # a boundary of an old sheet only, or between surplus and void
+            segments.append(_oriented(seg))
+        return segments
+
+    # -- decisions ----------------------------------------------------------------
+    def decide(self, segments: list[Segment], convert: set[int]) -> None:
+        for idx, s in enumerate(segments):
+            req = [i for i in s.required if i >= self.first_new]
+            k = min(req) if req else None
+            if s.weld_at is not None and (k is None or s.weld_at <= k):
+                s.kind, s.k = "weld", s.weld_at
+            elif idx in convert and k is not None and k >= 1:
+                s.kind, s.k = "weld", k
+            else:
+                s.kind, s.k = "cut", (k if k is not None else self.top)
+
+    def fused(self, s: Segment) -> range:
+        return range(s.k - 1 if s.kind == "weld" else s.k, self.top)
+
+    def lowest_unwanted(self, s: Segment, side: str) -> int | None:
+        labels = s.side(side)
+        for i in self.fused(s):
+            a, b = labels[i], labels[i + 1]
+            if a is VOID or b is VOID or (a is None and b is None):
+                continue
+            if a != b:
+                return i
+        return None
+
+    def surviving(self, s: Segment, side: str) -> list[tuple[str, int]]:
+        """(body, interface) fusions that stay after this side's release."""
+        u = self.lowest_unwanted(s, side)
+        labels = s.side(side)
+        return [
+            (labels[i], i)
+            for i in self.fused(s)
+            if (u is None or i < u) and labels[i] is not None and labels[i] is not VOID and labels[i] == labels[i + 1]
+        ]
+
+    # -- welds --------------------------------------------------------------------
+    def overlaps(self) -> list[tuple[str, int, Polygon]]:
+        """Every connected overlap of one body between sheet i and i+1, i+1 new in this stage."""
+        out = []
+        for i in range(max(self.first_new - 1, 0), self.top):
+            lower, upper = self.maps[i], self.maps[i + 1]
+            for body in sorted({r.label for r in upper.regions if r.label is not None}):
+                shared = lower.geometry(body).intersection(upper.geometry(body))
+                for poly in polygons(shared):
+                    if poly.area >= MIN_WELD_AREA and not poly.buffer(-self.process.kerf / 2).is_empty:
+                        out.append((body, i, poly))
+        return out
+
+    def coverage(self, segments: list[Segment], overlaps) -> set[int]:
+        """Indices of overlaps that some surviving fusion welds."""
+        if not overlaps:
+            return set()
+        tree = STRtree([p for _, _, p in overlaps])
+        covered = set()
+        for s in segments:
+            mid, lp, rp = _samples(s.line)
+            for side, p in (("left", lp), ("right", rp)):
+                for body, i in self.surviving(s, side):
+                    for j in tree.query(p, predicate="intersects"):
+                        b, ii, _ = overlaps[int(j)]
+                        if b == body and ii == i:
+                            covered.add(int(j))
+        return covered
+
+    def conversions(self, segments: list[Segment], overlaps, uncovered: set[int]) -> set[int]:
+        """Boundary cuts that become welds: those on the edge of an unwelded overlap."""
+        out = set()
+        if not uncovered:
+            return out
+        tree = STRtree([overlaps[j][2] for j in sorted(uncovered)])
+        index = sorted(uncovered)
+        for idx, s in enumerate(segments):
+            if s.kind != "cut" or s.k < max(1, self.first_new):
+                continue
+            mid, lp, rp = _samples(s.line)
+            for side, p in (("left", lp), ("right", rp)):
+                labels = s.side(side)
+                i = s.k - 1
+                if labels[i] is None or labels[i] is VOID or labels[i] != labels[i + 1]:
+                    continue
+                for j in tree.query(p, predicate="intersects"):
+                    body, ii, _ = overlaps[index[int(j)]]
+                    if body == labels[i] and ii == i:
+                        out.add(idx)
+        return out
+
+    def interior_welds(self, overlaps, uncovered: set[int]) -> list[tuple[LineString, int]]:
+        return [(_weld_path(overlaps[j][2], self.process), overlaps[j][1] + 1) for j in sorted(uncovered)]
+
+    # -- the whole stage ----------------------------------------------------------
+    def run(self) -> StagePlan:
+        overlaps = self.overlaps()
+        segments = self.arrangement([])
+        self.decide(segments, set())
+        uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
+        convert = self.conversions(segments, overlaps, uncovered)
+        self.decide(segments, convert)
+        uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
+        if uncovered:
+            weld_lines = [wl for wl in self.interior_welds(overlaps, uncovered) if wl[0] is not None]
+            segments = self.arrangement(weld_lines)
+            self.decide(segments, set())
+            base_uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
+            convert = self.conversions(segments, overlaps, base_uncovered)
+            self.decide(segments, convert)
+        return self.emit(segments)
+
+    def emit(self, segments: list[Segment]) -> StagePlan:
+        """Merge segments into ops: parents, then releases, then heals."""
+        groups: dict[tuple, list[Segment]] = {}
+        for s in segments:
+            key = (s.kind, s.k, _offset_sign(s), self.lowest_unwanted(s, "left"), self.lowest_unwanted(s, "right"))
+            groups.setdefault(key, []).append(s)
+        parents: list[tuple[Op, tuple, LineString]] = []
+        heal_pieces: list[tuple[LineString, int]] = []  # (segment line, parent index)
+        hints, warnings = [], []
+        nodes = _nodes(segments)
+        for key in sorted(groups, key=lambda k: (k[1], k[0] != "cut", str(k))):
+            kind, k, sign, _, _ = key
+            members = groups[key]
+            for path in _merge([m.line for m in members]):
+                parents.append((None, key, path))
+                pi = len(parents) - 1
+                for m in members:
+                    if not path.buffer(1e-6).covers(m.line):
+                        continue
+                    for j in range(k, self.top + 1):
+                        a, b = m.left[j], m.right[j]
+                        if a == b and a is not None and a is not VOID and j not in m.required:
+                            if j == self.top:
+                                heal_pieces.append((m.line, pi))
+                            else:
+                                mid = m.line.interpolate(0.5, normalized=True)
+                                hints.append(
+                                    Hint(
+                                        j,
+                                        f"sheet {j} would need healing under sheet {self.top} at "
+                                        f"{fmt_point(mid.x, mid.y)} (body '{a}')",
+                                    )
+                                )
+        # order parents: deepest first, then inner before outer
+        parents.sort(key=lambda t: (t[1][1], _enclosed_area(t[2]), t[2].bounds))
+        ops: list[Op] = []
+        half = self.process.kerf / 2
+        final_paths = []
+        for _, key, path in parents:
+            kind, k, sign, ul, ur = key
+            laid = _offset_path(path, sign * half, nodes) if sign else path
+            final_paths.append(laid)
+            ops.append(self._op(kind, k, laid, note=_note(kind, k)))
+        releases = []
+        for (op, (_, key, _)) in zip(list(ops), parents):
+            kind, k, sign, ul, ur = key
+            for side, u in (("left", ul), ("right", ur)):
+                if u is None:
+                    continue
+                d = self.process.release_offset * (1 if side == "left" else -1)
+                rel = _offset(op, d)
+                if rel is None:
+                    continue
+                releases.append(self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release {side} of op {op.id}"))
+        heals = self._heals(ops, final_paths, heal_pieces)
+        return StagePlan(ops + releases + heals, hints, warnings)
+
+    def _heals(self, parents: list[Op], paths: list[LineString], pieces) -> list[Op]:
+        by_parent: dict[int, list[LineString]] = {}
+        for line, pi in pieces:
+            by_parent.setdefault(pi, []).append(line)
+        out = []
+        for pi in sorted(by_parent):
+            path = paths[pi]
+            intervals = [_interval(path, line) for line in by_parent[pi]]
+            for a, b in _merge_intervals(intervals):
+                piece = _sub(path, a, b)
+                if piece is None or piece.length < 1e-6:
+                    continue
+                closed = abs((b - a) - path.length) < 1e-6 and _is_ring(path)
+                pts = list(piece.coords)
+                if closed:
+                    pts = pts[:-1]
+                out.append(
+                    Op(
+                        self.next_id + 0,
+                        self.stage.index,
+                        "heal",
+                        self.top,
+                        [(round(x, 6), round(y, 6)) for x, y in pts],
+                        closed=closed,
+                        side="left",
+                        parent=parents[pi].id,
+                        note=f"heal sheet {self.top} along op {parents[pi].id}",
+                    )
+                )
+                self.next_id += 1
+        return out
+
+    def _op(self, kind: str, sheet: int, path: LineString, side=None, parent=None, note="") -> Op:
+        pts = list(path.coords)
+        closed = _is_ring(path)
+        if closed:
+            pts = pts[:-1]
+        op = Op(
+            self.next_id,
+            self.stage.index,
+            kind,
+            sheet,
+            [(round(x, 6), round(y, 6)) for x, y in pts],
+            closed=closed,
+            side=side,
+            parent=parent,
+            note=note,
+        )
+        self.next_id += 1
+        return op
+
+
+# ----------------------------------------------------------------------------------------
+# geometry helpers
+
+
+def _samples(line: LineString) -> tuple[Point, Point, Point]:
+    """The middle of a segment's longest edge, and points just left and right of it.
+
+    The longest edge keeps the samples away from vertices, where left and right of a
+    corner would read the wrong cells.
+    """
+    coords = list(line.coords)
+    (x0, y0), (x1, y1) = max(zip(coords, coords[1:]), key=lambda e: math.dist(*e))
+    seg = math.dist((x0, y0), (x1, y1))
+    mx, my = (x0 + x1) / 2, (y0 + y1) / 2
+    if seg == 0:
+        return Point(mx, my), Point(mx, my), Point(mx, my)
+    nx, ny = -(y1 - y0) / seg, (x1 - x0) / seg
+    d = min(SAMPLE, seg / 4)
+    return Point(mx, my), Point(mx + d * nx, my + d * ny), Point(mx - d * nx, my - d * ny)
+
+
+def _oriented(s: Segment) -> Segment:
+    """Orient a segment so that, in its lowest required sheet, the body is on the left.
+
+    Between two bodies the alphabetically first is on the left; this makes the side of
+    kerf compensation and the grouping key independent of how shapely noded the line.
+    """
+    req = s.required
+    k = min(req) if req else (s.weld_at or 0)
+    a, b = s.left[k], s.right[k]
+    flip = (a is None and b is not None) or (a is not None and b is not None and a is not VOID and b is not VOID and str(b) < str(a))
+    if flip:
+        return Segment(LineString(list(s.line.coords)[::-1]), s.right, s.left, s.weld_at)
+    return s
+
+
+def _offset_sign(s: Segment) -> int:
+    """-1: move right (surplus is right of an oriented segment in sheet k), 0: stay on the line."""
+    if s.kind == "weld" and s.weld_at is not None and not s.required:
+        return 0
+    a, b = s.left[s.k], s.right[s.k]
+    if b is None and a is not None and a is not VOID:
+        return -1
+    return 0
+
+
+def _merge(lines: list[LineString]) -> list[LineString]:
+    merged = linemerge(lines, directed=True)
+    return list(getattr(merged, "geoms", [merged]))
+
+
+def _nodes(segments: list[Segment]) -> set[tuple[float, float]]:
+    """Arrangement vertices where three or more segment ends meet, or open ends: junctions."""
+    count: dict[tuple[float, float], int] = {}
+    for s in segments:
+        for c in (s.line.coords[0], s.line.coords[-1]):
+            key = (round(c[0], 6), round(c[1], 6))
+            count[key] = count.get(key, 0) + 1
+    return {k for k, v in count.items() if v != 2}
+
+
+def _is_ring(line: LineString) -> bool:
+    c = line.coords
+    return len(c) > 3 and abs(c[0][0] - c[-1][0]) < 1e-9 and abs(c[0][1] - c[-1][1]) < 1e-9
+
+
+def _offset_path(path: LineString, d: float, nodes: set) -> LineString:
+    """``path`` moved ``d`` to its left (negative: right), ends reconnected to their junctions.
+
+    Paths meeting at a junction are offset differently (or not at all); joining each end
+    back to the junction point keeps the cut linework closed, so no piece leaks through.
+    """
+    if _is_ring(path):
+        poly = Polygon(path.coords)
+        ccw = poly.exterior.is_ccw
+        grown = poly.buffer(-d if ccw else d, join_style="mitre", mitre_limit=4.0)
+        ring = max(polygons(grown), key=lambda p: p.area).exterior if not grown.is_empty else path
+        line = LineString(ring.coords)
+        if shapely.is_ccw(line) != ccw:  # keep the direction of travel, so sides keep their meaning
+            line = LineString(list(line.coords)[::-1])
+        return _rotate_to(line, path.coords[0])
+    moved = path.offset_curve(d, join_style="mitre", mitre_limit=4.0)
+    parts = list(getattr(moved, "geoms", [moved]))
+    parts = [p for p in parts if not p.is_empty]
+    if not parts:
+        return path
+    moved = max(parts, key=lambda p: p.length)
+    coords = list(moved.coords)
+    # keep the original direction (GEOS keeps it for offset_curve in shapely 2)
+    start, end = path.coords[0], path.coords[-1]
+    if Point(coords[0]).distance(Point(start)) > Point(coords[-1]).distance(Point(start)):
+        coords.reverse()
+    if (round(start[0], 6), round(start[1], 6)) in nodes:
+        coords.insert(0, tuple(start))
+    if (round(end[0], 6), round(end[1], 6)) in nodes:
+        coords.append(tuple(end))
+    return LineString(coords)
+
+
+def _offset(op: Op, d: float) -> LineString | None:
+    """A release path: the parent's laid path moved ``d`` to its left."""
+    line = LineString(list(op.points) + ([op.points[0]] if op.closed else []))
+    if op.closed:
+        return _offset_path(line, d, set())
+    moved = line.offset_curve(d, join_style="mitre", mitre_limit=4.0)
+    parts = [p for p in getattr(moved, "geoms", [moved]) if not p.is_empty]
+    if not parts:
+        return None
+    out = max(parts, key=lambda p: p.length)
+    if Point(out.coords[0]).distance(Point(line.coords[0])) > Point(out.coords[-1]).distance(Point(line.coords[0])):
+        out = LineString(list(out.coords)[::-1])
+    return out
+
+
+def _rotate_to(ring_line: LineString, start) -> LineString:
+    coords = list(ring_line.coords)[:-1]
+    i = min(range(len(coords)), key=lambda j: (coords[j][0] - start[0]) ** 2 + (coords[j][1] - start[1]) ** 2)
+    coords = coords[i:] + coords[:i]
+    return LineString(coords + [coords[0]])
+
+
+def _enclosed_area(path: LineString) -> float:
+    if _is_ring(path):
+        return Polygon(path.coords).area
+    return path.convex_hull.area
+
+
+def _note(kind: str, k: int) -> str:
+    return f"{kind} from sheet {k} up" if kind == "cut" else f"weld sheet {k} to sheet {k - 1}"
+
+
+def _weld_path(overlap: Polygon, process: Process) -> LineString | None:
+    """An open inset contour inside an overlap: welds it without cutting a piece out."""
+    for margin in (1.0, 0.5, 0.25, process.kerf):
+        inner = overlap.buffer(-margin)
+        polys = polygons(inner)
+        if polys:
+            ring = list(polys[0].exterior.coords)[:-1]
+            line = LineString(ring + [ring[0]])
+            gap = min(max(2 * process.kerf, 0.05 * line.length), 2.0)
+            return substring(line, 0.0, line.length - gap)
+    return None
+
+
+def _interval(path: LineString, line: LineString) -> tuple[float, float]:
+    """Where ``line`` (a piece of the design linework) lies along the laid ``path``, as distances.
+
+    On a closed path the interval may run past the end (b > length): it wraps.
+    """
+    L = path.length
+    a = path.project(Point(line.coords[0]))
+    b = path.project(Point(line.coords[-1]))
+    if not _is_ring(path):
+        return (min(a, b), max(a, b))
+    if _is_ring(line) or abs(line.length - L) < 1e-3 * max(L, 1.0) and abs(a - b) < 1e-6:
+        return (0.0, L)
+    m = path.project(line.interpolate(0.5, normalized=True))
+    lo, hi = min(a, b), max(a, b)
+    return (lo, hi) if lo <= m <= hi else (hi, lo + L)
+
+
+def _merge_intervals(intervals: Iterable[tuple[float, float]]) -> list[tuple[float, float]]:
+    out: list[list[float]] = []
+    for a, b in sorted(intervals):
+        if out and a <= out[-1][1] + 1e-6:
+            out[-1][1] = max(out[-1][1], b)
+        else:
+            out.append([a, b])
+    return [(a, b) for a, b in out]
+
+
+def _sub(path: LineString, a: float, b: float) -> LineString | None:
+    L = path.length
+    if b <= L + 1e-9:
+        return substring(path, a, min(b, L))
+    first = list(substring(path, a, L).coords)
+    second = list(substring(path, 0.0, b - L).coords)
+    return LineString(first + second[1:])
