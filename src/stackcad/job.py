@@ -37,6 +37,7 @@ class Job:
     machine: str = "default"
     provenance: dict[str, Any] = field(default_factory=dict)
     extras: dict[str, Any] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
 
     # -- the design -------------------------------------------------------------
     @property
@@ -70,6 +71,18 @@ class Job:
     def verify(self):
         """What will come out of the machine: an Outcome with ``.ok``, pieces and problems."""
         return self.simulate()
+
+    def report(self, verify: bool = True) -> str:
+        """Operations per kind, stages, joint strengths and warnings, as text."""
+        from .report import report
+
+        return report(self, self.verify() if verify else None)
+
+    def joints(self):
+        """Welded and healed lengths per body (see report.joints)."""
+        from .report import joints
+
+        return joints(self)
 
     # -- job.json ---------------------------------------------------------------
     def to_dict(self) -> dict:
