@@ -26,7 +26,7 @@ def edge_points(edge, tolerance: float) -> list[Point2]:
     topo = getattr(edge, "wrapped", edge)
     curve = BRepAdaptor_Curve(topo)
     first, last = curve.FirstParameter(), curve.LastParameter()
-    if curve.GetType() == GeomAbs_Circle:
+    if curve.GetType() == GeomAbs_Circle and abs(abs(curve.Circle().Axis().Direction().Z()) - 1) < 1e-9:
         pts = _circle_points(curve, first, last, tolerance)
         return pts[::-1] if topo.Orientation() == TopAbs_REVERSED else pts
     if curve.GetType() == GeomAbs_Line:
@@ -48,24 +48,37 @@ def edge_points(edge, tolerance: float) -> list[Point2]:
 
 
 def _circle_points(curve, first: float, last: float, tolerance: float) -> list[Point2]:
-    """Points of a circular arc on a grid of angles fixed by the circle alone.
+    """Points of a horizontal circular arc on a grid of angles fixed by the circle alone.
 
     Two edges on the same circle (a hole and the axle filling it) then share their
-    vertices, so their polygons meet exactly instead of along two different chords.
+    vertices, so their polygons meet exactly instead of along two different chords,
+    whatever the edges' start points. A full circle gets the grid points only (its
+    start vertex depends on how it was made, e.g. rotated); an arc keeps its exact
+    end points so it joins its neighbours.
     """
     circ = curve.Circle()
     c, r = circ.Location(), circ.Radius()
     cx, cy = c.X(), c.Y()
-    sense = 1.0 if circ.Axis().Direction().Z() > 0 else -1.0
-    p0 = curve.Value(first)
+    sense = 1 if circ.Axis().Direction().Z() > 0 else -1
+    n = circle_segments(r, tolerance)
+    step = 2 * math.pi / n
+
+    def at(k: int) -> Point2:
+        a = (k % n) * step  # the same k on every circle of this centre and radius
+        return (cx + r * math.cos(a), cy + r * math.sin(a))
+
+    p0, p1 = curve.Value(first), curve.Value(last)
     a0 = math.atan2(p0.Y() - cy, p0.X() - cx)
+    if last - first >= 2 * math.pi - 1e-9:
+        k0 = math.ceil(a0 / step - 1e-9) if sense > 0 else math.floor(a0 / step + 1e-9)
+        ks = [k0 + sense * i for i in range(n)]
+        return [at(k) for k in ks] + [at(ks[0])]
     a1 = a0 + sense * (last - first)
-    step = 2 * math.pi / circle_segments(r, tolerance)
     lo, hi = sorted((a0, a1))
-    grid = [k * step for k in range(math.floor(lo / step) + 1, math.ceil(hi / step))]
-    grid = [a for a in grid if lo + 1e-9 < a < hi - 1e-9]
-    angles = [a0] + (grid if sense > 0 else grid[::-1]) + [a1]
-    return [(cx + r * math.cos(a), cy + r * math.sin(a)) for a in angles]
+    ks = [k for k in range(math.floor(lo / step), math.ceil(hi / step) + 1) if lo + 1e-9 < k * step < hi - 1e-9]
+    if sense < 0:
+        ks.reverse()
+    return [(p0.X(), p0.Y())] + [at(k) for k in ks] + [(p1.X(), p1.Y())]
 
 
 def wire_ring(wire, tolerance: float) -> list[Point2]:
