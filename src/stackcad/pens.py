@@ -1,0 +1,337 @@
+"""Settings: a job's operations become laser pens, in run order, in sets a machine can hold.
+
+Each distinct setting of a stage (operation kind, sheets cut through, defocus) becomes
+one :class:`Pen` with power, speed (from the material's speed model), PPI, Z offset and
+air assist, carrying its toolpaths. The depth of an operation in a stage whose top
+sheet is ``t`` (PROCESS.md):
+
+- ``cut`` at ``k``: through sheets ``k..t``;
+- ``weld`` at ``k``: through ``k..t`` and ``weld_depth`` (30 %) of ``k-1``;
+- ``release`` at ``m``: through ``m..t``; its points are the path the laser cuts;
+- ``heal`` of top sheet ``t``: two passes, a cut through ``t`` alone offset
+  ``heal_offset`` to the op's side of its points (the gap), then a defocused pass along
+  the gap with the focus ``heal_defocus`` away from the material (Z offset negative).
+
+Process numbers (weld depth, heal offset and defocus) come from ``job.process``, the
+numbers the job was planned with; laser settings (speeds, power, PPI, air) come from the
+material profile.
+
+Run order. Pens run one after another, so the ops of one pen run together. The order of
+pens keeps ``job.ops`` (the planner's execution order) wherever PROCESS.md allows and
+enforces its rules where a plain grouping could break them: cuts and welds deepest first,
+every release after its parent, heal cuts after everything else and defocused passes
+last. Within a pen, toolpaths keep job order (inner contours before outer ones).
+
+Sets. A stage needing more pens than the machine offers is split into consecutive sets of
+files, run in order without moving the stack. A machine without per-pen Z also starts a
+new set where the Z offset changes, with a manual step ("lower the table by 3 mm").
+"""
+
+from __future__ import annotations
+
+import graphlib
+import heapq
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from shapely.geometry import LinearRing, LineString
+
+from .errors import PlanError, ProfileError
+from .ops import Op, Stage
+
+if TYPE_CHECKING:
+    from .job import Job
+    from .profiles import Machine, Material
+
+Point2 = tuple[float, float]
+
+#: Pass kinds, in the order PROCESS.md runs them when nothing else decides.
+PASS_KINDS: tuple[str, ...] = ("cut", "weld", "release", "heal-cut", "heal-defocus")
+_PARENTS = ("cut", "weld")
+_HEALS = ("heal-cut", "heal-defocus")
+
+
+@dataclass(frozen=True)
+class Toolpath:
+    """One path the laser follows, from op ``op`` of the job."""
+
+    op: int
+    points: tuple[Point2, ...]
+    closed: bool
+
+    @property
+    def length(self) -> float:
+        """Length in mm, including the closing segment of a closed path."""
+        pts = self.points + (self.points[:1] if self.closed else ())
+        return sum(math.dist(p, q) for p, q in zip(pts, pts[1:]))
+
+
+@dataclass(frozen=True)
+class Pen:
+    """One laser setting of a pen set and the toolpaths that use it, in run order.
+
+    Attributes:
+        index: slot in its set (0-based): the colour, layer or pen number.
+        color: ``#RRGGBB`` of the slot on the machine.
+        kind: one of ``PASS_KINDS``.
+        label: what the pen does, e.g. ``"weld sheet 1 to 0 (through 1-2)"``.
+        sheets: sheets cut through, lowest first.
+        depth: material the pass goes through, mm (a weld's partial sheet included).
+        power: percent.
+        speed: mm/s.
+        ppi: laser pulses per inch.
+        z_offset: mm; negative moves the focus away from the material (table lowered).
+        air: air assist on.
+        passes: how many times each toolpath is run.
+        paths: the toolpaths, in run order.
+    """
+
+    index: int
+    color: str
+    kind: str
+    label: str
+    sheets: tuple[int, ...]
+    depth: float
+    power: float
+    speed: float
+    ppi: int
+    z_offset: float
+    air: bool
+    passes: int
+    paths: tuple[Toolpath, ...]
+
+    @property
+    def name(self) -> str:
+        """``"P<index> <label>"``: the layer name writers use."""
+        return f"P{self.index} {self.label}"
+
+
+@dataclass(frozen=True)
+class PenSet:
+    """The pens of one file set: run after the previous set, without moving the stack.
+
+    Attributes:
+        stage: the stage it belongs to.
+        stage_number: 1-based position of the stage in the job (file names use it).
+        number: 1-based position of the set within its stage.
+        pens: the pens, slot 0 first, in run order.
+        table_offset: Z offset (mm) to set by hand for the whole set, on machines
+            without per-pen Z; 0 otherwise.
+        before: manual steps before the set runs.
+        after: manual steps after it (e.g. raising the table back).
+    """
+
+    stage: Stage
+    stage_number: int
+    number: int
+    pens: tuple[Pen, ...]
+    table_offset: float
+    before: tuple[str, ...]
+    after: tuple[str, ...]
+
+    @property
+    def runs(self) -> list[tuple[Pen, Toolpath]]:
+        """Every run of a toolpath in execution order, with its pen."""
+        return [(pen, path) for pen in self.pens for _ in range(pen.passes) for path in pen.paths]
+
+    def seconds(self, machine: "Machine") -> float:
+        """Estimated run time: each path and each travel move at constant speed with one
+        acceleration and one deceleration (corners ignored), plus the pierce time per path."""
+        total, here = 0.0, (0.0, 0.0)
+        for pen, path in self.runs:
+            total += _move_time(math.dist(here, path.points[0]), machine.travel_speed, machine.acceleration)
+            total += _move_time(path.length, pen.speed, machine.acceleration) + machine.pierce_time
+            here = path.points[0] if path.closed else path.points[-1]
+        return total
+
+
+@dataclass(frozen=True)
+class _Setting:
+    """The identity of a pen within a stage: what it does to which sheets."""
+
+    kind: str
+    sheets: tuple[int, ...]
+    into: int | None  # the sheet a weld cuts partly into
+    z_offset: float
+
+
+def pen_plan(job: "Job", machine: "Machine", material: "Material") -> list[PenSet]:
+    """The pen sets of every stage of ``job`` on ``machine``, in run order.
+
+    Raises:
+        PlanError: an op names a sheet or parent that its stage does not have.
+        ProfileError: a pen needs a speed above the machine's ``max_speed``.
+    """
+    thickness = {m.index: m.thickness for m in job.sheet_maps}
+    sets: list[PenSet] = []
+    for number, stage in enumerate(job.stages, start=1):
+        ops = job.ops_in(stage.index)
+        passes = [p for op in ops for p in _passes(op, stage, job)]
+        if not passes:
+            continue
+        order = _run_order(passes, ops, thickness, job.process.weld_depth)
+        groups = {s: [path for setting, path in passes if setting == s] for s in order}
+        pens = [(s, _pen_settings(s, thickness, job, material, machine), tuple(groups[s])) for s in order]
+        sets.extend(_split(stage, number, pens, machine))
+    return sets
+
+
+def _passes(op: Op, stage: Stage, job: "Job") -> list[tuple[_Setting, Toolpath]]:
+    """The setting and toolpath(s) of one op; a heal gives an offset cut and a defocused pass."""
+    top = stage.top
+    sheets = tuple(range(op.sheet, top + 1))
+    missing = [s for s in sheets if s not in stage.sheets]
+    if op.kind not in ("cut", "weld", "release", "heal"):
+        raise PlanError(f"op {op.id}: unknown kind {op.kind!r}")
+    if missing or op.sheet < 0:
+        raise PlanError(f"op {op.id} ({op.kind} at sheet {op.sheet}) reaches sheets {missing} that stage {stage.index} does not hold")
+    path = Toolpath(op.id, tuple(op.points), op.closed)
+    if op.kind == "weld":
+        if op.sheet - 1 not in stage.sheets:
+            raise PlanError(f"op {op.id}: a weld at sheet {op.sheet} needs sheet {op.sheet - 1} below it in stage {stage.index}")
+        return [(_Setting("weld", sheets, op.sheet - 1, 0.0), path)]
+    if op.kind != "heal":
+        return [(_Setting(op.kind, sheets, None, 0.0), path)]
+    if op.sheet != top:
+        raise PlanError(f"op {op.id}: a heal of sheet {op.sheet} must be in a stage whose top sheet it is (top is {top})")
+    if op.side not in ("left", "right"):
+        raise PlanError(f"op {op.id}: a heal needs a side, 'left' or 'right', got {op.side!r}")
+    distance = job.process.heal_offset if op.side == "left" else -job.process.heal_offset
+    cuts = [(_Setting("heal-cut", (top,), None, 0.0), Toolpath(op.id, pts, closed)) for pts, closed in _offset(path, distance)]
+    return cuts + [(_Setting("heal-defocus", (top,), None, -job.process.heal_defocus), path)]
+
+
+def _offset(path: Toolpath, distance: float) -> list[tuple[tuple[Point2, ...], bool]]:
+    """``path`` moved ``distance`` to its left (negative: right), kept parallel with mitred corners."""
+    line = LinearRing(path.points) if path.closed else LineString(path.points)
+    out = line.offset_curve(distance, join_style="mitre", mitre_limit=5.0)
+    parts = list(getattr(out, "geoms", [out]))
+    result = []
+    for part in parts:
+        pts = [tuple(map(float, p)) for p in part.coords]
+        closed = len(pts) > 3 and pts[0] == pts[-1]
+        result.append((tuple(pts[:-1] if closed else pts), closed))
+    return result
+
+
+def _run_order(
+    passes: list[tuple[_Setting, Toolpath]], ops: list[Op], thickness: dict[int, float], weld_depth: float
+) -> list[_Setting]:
+    """Settings in run order: job order where PROCESS.md's rules allow, the rules where not."""
+    first: dict[_Setting, int] = {}
+    for setting, _ in passes:
+        first.setdefault(setting, len(first))
+    by_op = {path.op: setting for setting, path in passes}
+    graph: graphlib.TopologicalSorter[_Setting] = graphlib.TopologicalSorter()
+    for s in first:
+        graph.add(s)
+    parents = [s for s in first if s.kind in _PARENTS]
+    depth = {s: _depth(s, thickness, weld_depth) for s in parents}
+    for deep in parents:
+        for shallow in parents:
+            if depth[deep] > depth[shallow] + 1e-9:
+                graph.add(shallow, deep)
+    for op in ops:
+        if op.kind == "release" and op.parent in by_op:
+            graph.add(by_op[op.id], by_op[op.parent])
+    others = [s for s in first if s.kind not in _HEALS]
+    for s in first:
+        if s.kind == "heal-cut":
+            graph.add(s, *others)
+        elif s.kind == "heal-defocus":
+            graph.add(s, *others, *(h for h in first if h.kind == "heal-cut"))
+    graph.prepare()
+    # Kahn's algorithm, always taking the ready setting that appears first in the job.
+    index, ready, order = list(first), [], []
+    while graph.is_active():
+        for s in graph.get_ready():
+            heapq.heappush(ready, first[s])
+        chosen = index[heapq.heappop(ready)]
+        order.append(chosen)
+        graph.done(chosen)
+    return order
+
+
+def _depth(s: _Setting, thickness: dict[int, float], weld_depth: float) -> float:
+    """Material a setting goes through, mm."""
+    partial = weld_depth * thickness[s.into] if s.into is not None else 0.0
+    return sum(thickness[i] for i in s.sheets) + partial
+
+
+def _pen_settings(s: _Setting, thickness: dict[int, float], job: "Job", material: "Material", machine: "Machine") -> dict:
+    """Power, speed, PPI, air and label of one setting."""
+    top_first = [thickness[i] for i in reversed(s.sheets)]
+    lo, hi = s.sheets[0], s.sheets[-1]
+    span = f"sheet {lo}" if lo == hi else f"sheets {lo}-{hi}"
+    power = material.power
+    if s.kind == "weld":
+        speed = material.speed.weld(top_first, thickness[s.into], job.process.weld_depth)
+        label = f"weld sheet {lo} to {s.into} (through {span})"
+    elif s.kind == "heal-defocus":
+        speed, power = material.heal.speed, material.heal.power
+        label = f"heal defocus {span} (focus {-s.z_offset:g} mm away)"
+    else:
+        speed = material.speed.cut(top_first)
+        label = f"{s.kind.replace('-', ' ')} {span}"
+    if speed > machine.max_speed:
+        raise ProfileError(
+            f"pen '{label}' needs {speed:.1f} mm/s but machine {machine.name} moves at most "
+            f"{machine.max_speed:g} mm/s: lower the speed in material {material.name} or raise max_speed"
+        )
+    air_kind = "heal" if s.kind in _HEALS else s.kind
+    return dict(
+        kind=s.kind,
+        label=label,
+        sheets=s.sheets,
+        depth=0.0 if s.kind == "heal-defocus" else _depth(s, thickness, job.process.weld_depth),
+        power=power,
+        speed=speed,
+        ppi=material.ppi,
+        z_offset=s.z_offset,
+        air=material.air[air_kind],
+        passes=1,
+    )
+
+
+def _split(stage: Stage, stage_number: int, pens: list[tuple[_Setting, dict, tuple[Toolpath, ...]]], machine: "Machine") -> list[PenSet]:
+    """Consecutive sets of at most ``machine.pens`` pens, one Z per set without per-pen Z."""
+    chunks: list[list[tuple[_Setting, dict, tuple[Toolpath, ...]]]] = []
+    for item in pens:
+        current = chunks[-1] if chunks else None
+        z_changes = current is not None and not machine.per_pen_z and item[0].z_offset != current[0][0].z_offset
+        if current is None or len(current) == machine.pens or z_changes:
+            chunks.append([item])
+        else:
+            current.append(item)
+    sets, z_before = [], 0.0
+    for n, chunk in enumerate(chunks, start=1):
+        z = 0.0 if machine.per_pen_z else chunk[0][0].z_offset
+        before = [f"Do not move the stack: run set {n} right after set {n - 1}."] if n > 1 else []
+        before += _table_steps(z - z_before)
+        after = _table_steps(-z) if n == len(chunks) else []
+        built = tuple(
+            Pen(index=i, color=machine.colors[i], paths=paths, **settings) for i, (_, settings, paths) in enumerate(chunk)
+        )
+        sets.append(PenSet(stage, stage_number, n, built, z, tuple(before), tuple(after)))
+        z_before = z
+    return sets
+
+
+def _table_steps(dz: float) -> list[str]:
+    """The manual step that moves the focus by ``dz`` mm (negative: away from the material)."""
+    if abs(dz) < 1e-9:
+        return []
+    if dz < 0:
+        return [f"Lower the table by {-dz:g} mm (focus {-dz:g} mm above the stack) before this set."]
+    return [f"Raise the table by {dz:g} mm (focus back on the top of the stack)."]
+
+
+def _move_time(length: float, speed: float, acceleration: float) -> float:
+    """Seconds for a straight move from rest to rest (trapezoidal, or triangular when short)."""
+    if length <= 0:
+        return 0.0
+    ramp = speed * speed / acceleration  # distance to reach ``speed`` and stop again
+    if length >= ramp:
+        return length / speed + speed / acceleration
+    return 2.0 * math.sqrt(length / acceleration)

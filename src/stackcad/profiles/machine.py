@@ -1,0 +1,148 @@
+"""Machine profiles: what one laser cutter and its software accept.
+
+A machine profile says how big the bed is, how fast the head moves (to convert speeds
+to the controller's units and to estimate job time), how many pens ("layers") its
+software offers and in which colours they run, whether it can move Z per pen, and
+which file formats it takes. Format-specific settings sit in their own tables
+(``[las]``, ``[gcode]``). docs/profiles.md lists every key with its unit.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from ._reader import Table
+
+#: Every format stackcad writes, by its file extension.
+FORMATS: tuple[str, ...] = ("svg", "las", "lbrn2", "gcode", "dxf")
+SPEED_UNITS: tuple[str, ...] = ("percent", "mm/s", "mm/min")
+_COLOR = re.compile(r"#[0-9A-F]{6}")
+
+
+@dataclass(frozen=True)
+class LasDialect:
+    """How a ULS print driver reads its ``.las`` settings file (FORMATS.md, "ULS .las")."""
+
+    section: str
+    """Section header naming the model, e.g. ``"VLS3.50"``."""
+    zdisp_from: str
+    """What ``PenZDisp`` is measured from: ``"table"`` (the public VLS4.60 writer sets it to
+    the material thickness, i.e. focus on the top of the material) or ``"focus"`` (an offset
+    from wherever the user focused)."""
+
+
+@dataclass(frozen=True)
+class GcodeDialect:
+    """How a G-code controller wants power, air and Z (FORMATS.md, "G-code")."""
+
+    s_max: int
+    """S value of 100 % power (GRBL ``$30``, often 1000; 255 on many diode machines)."""
+    laser_on: str
+    """``M4`` (dynamic power, scaled with actual speed) or ``M3`` (constant)."""
+    air_on: str
+    air_off: str
+
+
+@dataclass(frozen=True)
+class Machine:
+    """One machine profile (see docs/profiles.md for the keys).
+
+    Attributes:
+        name: profile name, e.g. ``"uls-vls3.50"``.
+        description: one line for people.
+        bed: usable bed (width, height) in mm.
+        laser_watts: laser tube power, W.
+        max_speed: head speed (mm/s) at 100 % of the controller's speed setting.
+        speed_unit: the unit its software takes speed in: "percent" (of ``max_speed``),
+            "mm/s" or "mm/min".
+        travel_speed: rapid move speed (mm/s), for time estimates.
+        acceleration: mm/s^2, for time estimates.
+        pierce_time: seconds lost at the start of each path, for time estimates.
+        pens: how many distinct settings one file may carry.
+        colors: pen colours ``#RRGGBB`` in run order, at least ``pens`` of them.
+        per_pen_z: whether a pen can carry its own Z offset; if not, a defocus is a
+            manual step between sets of files.
+        z_sign: multiplies stackcad's Z offset (negative = focus away from the
+            material) to give the machine's own Z value.
+        formats: the formats it takes (from ``FORMATS``).
+        las: the ``.las`` dialect, for machines that take ``las``.
+        gcode: the G-code dialect, for machines that take ``gcode``.
+        calibrated: whether the numbers were measured on a machine.
+        note: where the numbers come from.
+        source: the file the profile was read from.
+    """
+
+    name: str
+    description: str
+    bed: tuple[float, float]
+    laser_watts: float
+    max_speed: float
+    speed_unit: str
+    travel_speed: float
+    acceleration: float
+    pierce_time: float
+    pens: int
+    colors: tuple[str, ...]
+    per_pen_z: bool
+    z_sign: int
+    formats: tuple[str, ...]
+    las: LasDialect | None
+    gcode: GcodeDialect | None
+    calibrated: bool
+    note: str
+    source: str
+
+    @classmethod
+    def from_table(cls, top: Table, name: str, source: str) -> "Machine":
+        """Read and check a parsed machine file (errors name ``source`` and the key)."""
+        bed_t, pens_t, las_t, gcode_t = (top.table(k, required=k in ("bed", "pens")) for k in ("bed", "pens", "las", "gcode"))
+        formats = top.strings("formats")
+        for f in formats:
+            if f not in FORMATS:
+                raise top.error("formats", f"lists {f!r}; stackcad writes {', '.join(FORMATS)}")
+        count = pens_t.integer("count", minimum=1)
+        colors = pens_t.strings("colors")
+        if len(colors) < count or any(not _COLOR.fullmatch(c) for c in colors):
+            raise pens_t.error("colors", f"must hold {count} colours written #RRGGBB (upper case), got {list(colors)}")
+        z_sign = pens_t.integer("z_sign", 1)
+        if z_sign not in (1, -1):
+            raise pens_t.error("z_sign", f"must be 1 or -1, got {z_sign}")
+        las = None
+        if "las" in formats or las_t.has("section"):
+            las = LasDialect(
+                section=las_t.string("section"),
+                zdisp_from=las_t.string("zdisp_from", "table", choices=("table", "focus")),
+            )
+        gcode = None
+        if "gcode" in formats or gcode_t.has("s_max"):
+            gcode = GcodeDialect(
+                s_max=gcode_t.integer("s_max", minimum=1),
+                laser_on=gcode_t.string("laser_on", "M4", choices=("M3", "M4")),
+                air_on=gcode_t.string("air_on", "M8", choices=("M7", "M8")),
+                air_off=gcode_t.string("air_off", "M9"),
+            )
+        machine = cls(
+            name=top.string("name", name),
+            description=top.string("description", ""),
+            bed=(bed_t.number("width", above=0.0), bed_t.number("height", above=0.0)),
+            laser_watts=top.number("laser_watts", above=0.0),
+            max_speed=top.number("max_speed", above=0.0),
+            speed_unit=top.string("speed_unit", choices=SPEED_UNITS),
+            travel_speed=top.number("travel_speed", above=0.0),
+            acceleration=top.number("acceleration", above=0.0),
+            pierce_time=top.number("pierce_time", 0.0, minimum=0.0),
+            pens=count,
+            colors=colors,
+            per_pen_z=pens_t.boolean("z_offset"),
+            z_sign=z_sign,
+            formats=formats,
+            las=las,
+            gcode=gcode,
+            calibrated=top.boolean("calibrated"),
+            note=top.string("note", ""),
+            source=source,
+        )
+        for table in (bed_t, pens_t, las_t, gcode_t, top):
+            table.finish()
+        return machine
