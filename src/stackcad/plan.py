@@ -117,17 +117,11 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options):
 
 
 def _settings(material, machine, default: Process):
-    """Process numbers from the material profile when profiles are available."""
-    try:
-        from .profiles import load_machine, load_material
-    except ImportError:  # profiles not installed yet: PROCESS.md defaults
-        return default, material or "default", machine or "default", {}
-    try:
-        mat = load_material(material) if material is not None else load_material(None)
-        mach = load_machine(machine) if machine is not None else load_machine(None)
-    except TypeError:
-        mat = load_material(material or "acrylic-3mm")
-        mach = load_machine(machine or "uls-vls3.50")
+    """The material's process numbers and both profiles' names (defaults when not given)."""
+    from .profiles import load_machine, load_material
+
+    mat = load_material(material or "default")
+    mach = load_machine(machine or "default")
     return mat.process, mat.name, mach.name, {}
 
 
@@ -436,7 +430,7 @@ class _StagePlanner:
         for key in sorted(groups, key=lambda k: (k[1], k[0] != "cut", str(k))):
             kind, k, sign, _, _ = key
             members = groups[key]
-            for path in _merge([m.line for m in members]):
+            for path in _merge([m.line for m in members], nodes):
                 parents.append((None, key, path))
                 pi = len(parents) - 1
                 for m in members:
@@ -453,7 +447,8 @@ class _StagePlanner:
                                     Hint(
                                         j,
                                         f"sheet {j} would need healing under sheet {self.top} at "
-                                        f"{fmt_point(mid.x, mid.y)} (body '{a}')",
+                                        f"{fmt_point(mid.x, mid.y)} (body '{a}'): split the job into two "
+                                        f"stages or make sheet {j + 1} surplus there",
                                     )
                                 )
         # order parents: deepest first, then inner before outer
@@ -578,9 +573,24 @@ def _offset_sign(s: Segment) -> int:
     return 0
 
 
-def _merge(lines: list[LineString]) -> list[LineString]:
+def _merge(lines: list[LineString], nodes: set) -> list[LineString]:
+    """Join segments head to tail into paths, but never through a junction of the arrangement.
+
+    A path ends at every junction, so its kerf offset can reconnect there (``_offset_path``).
+    """
     merged = linemerge(lines, directed=True)
-    return list(getattr(merged, "geoms", [merged]))
+    out = []
+    for line in getattr(merged, "geoms", [merged]):
+        coords = list(line.coords)
+        cuts = [i for i, c in enumerate(coords[1:-1], 1) if (round(c[0], 6), round(c[1], 6)) in nodes]
+        if _is_ring(line) and cuts:
+            coords = coords[cuts[0] :] + coords[1 : cuts[0] + 1]  # start the ring at a junction
+            cuts = [i for i, c in enumerate(coords[1:-1], 1) if (round(c[0], 6), round(c[1], 6)) in nodes]
+        start = 0
+        for i in cuts + [len(coords) - 1]:
+            out.append(LineString(coords[start : i + 1]))
+            start = i
+    return out
 
 
 def _nodes(segments: list[Segment]) -> set[tuple[float, float]]:
@@ -604,7 +614,8 @@ def _offset_path(path: LineString, d: float, nodes: set) -> LineString:
     Paths meeting at a junction are offset differently (or not at all); joining each end
     back to the junction point keeps the cut linework closed, so no piece leaks through.
     """
-    if _is_ring(path):
+    start, end = path.coords[0], path.coords[-1]
+    if _is_ring(path) and (round(start[0], 6), round(start[1], 6)) not in nodes:
         poly = Polygon(path.coords)
         ccw = poly.exterior.is_ccw
         grown = poly.buffer(-d if ccw else d, join_style="mitre", mitre_limit=4.0)
@@ -621,7 +632,6 @@ def _offset_path(path: LineString, d: float, nodes: set) -> LineString:
     moved = max(parts, key=lambda p: p.length)
     coords = list(moved.coords)
     # keep the original direction (GEOS keeps it for offset_curve in shapely 2)
-    start, end = path.coords[0], path.coords[-1]
     if Point(coords[0]).distance(Point(start)) > Point(coords[-1]).distance(Point(start)):
         coords.reverse()
     if (round(start[0], 6), round(start[1], 6)) in nodes:

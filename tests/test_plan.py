@@ -1,0 +1,186 @@
+"""The planner's acceptance cases (issue: Process compiler), each checked by simulation."""
+
+from __future__ import annotations
+
+import pytest
+from build123d import Circle, Pos, Rectangle
+
+from stackcad import Job, Stack, StackError
+from stackcad.errors import PlanError
+
+
+def _kinds(job):
+    out = {}
+    for op in job.ops:
+        out[op.kind] = out.get(op.kind, 0) + 1
+    return out
+
+
+def _square(stack, size, sheet, name, at=(50, 50)):
+    return stack.extrude(Pos(*at) * Rectangle(size, size), sheets=sheet, name=name)
+
+
+def test_pyramid_passes_without_heals_in_one_stage():
+    stack = Stack(sheets=3, thickness=3, size=(100, 100), name="pyramid")
+    for i, size in enumerate((80, 60, 40)):
+        _square(stack, size, i, f"level{i}")
+    assert len(stack.bodies) == 1
+    job = stack.compile()
+    outcome = job.verify()
+    assert outcome.ok, outcome
+    assert len(job.stages) == 1
+    kinds = _kinds(job)
+    assert kinds.get("heal", 0) == 0
+    assert kinds["weld"] == 2  # each upper outline becomes the weld to the sheet below
+    assert kinds["release"] >= 2  # ...released outside, where the lower sheet meets surplus above
+    # the whole pyramid is one piece with nothing else in it
+    (piece,) = outcome.pieces_of("level0")
+    assert piece.labels == ["level0"] or set(piece.labels) == {"level0"}
+
+
+def test_overhang_heals_the_top_sheet():
+    stack = Stack(sheets=2, thickness=3, size=(100, 100), name="overhang")
+    _square(stack, 40, 0, "stem")
+    _square(stack, 60, 1, "cap")
+    job = stack.compile()
+    outcome = job.verify()
+    assert outcome.ok, outcome
+    assert len(job.stages) == 1
+    heals = [op for op in job.ops if op.kind == "heal"]
+    assert heals and all(op.sheet == 1 for op in heals)
+    # the stem's outline (160 mm) is cut through the cap and healed along its whole length
+    assert sum(op.length for op in heals) == pytest.approx(4 * 40, rel=0.02)
+    assert not [w for w in outcome.warnings if w.kind == "unwanted sever"]
+
+
+def test_scissors_blades_come_out_loose(scissors):
+    job = scissors.compile()
+    outcome = job.verify()
+    assert outcome.ok, outcome
+    bottom = outcome.pieces_of("bottom_blade")
+    top = outcome.pieces_of("top_blade")
+    assert len(bottom) == 1 and len(top) == 1 and bottom[0] is not top[0]
+    assert set(bottom[0].sheets) == {0, 1, 2}  # blade, axle and cover in one piece
+    assert set(top[0].sheets) == {1}
+    kinds = _kinds(job)
+    assert kinds["weld"] == 1 and kinds["heal"] == 1  # the paper's steps (c) and (e)
+    weld = next(op for op in job.ops if op.kind == "weld")
+    assert weld.sheet == 1 and weld.closed
+    heal = next(op for op in job.ops if op.kind == "heal")
+    assert heal.sheet == 2 and heal.parent == weld.id
+    # releases run after their parents, heals last
+    pos = {op.id: i for i, op in enumerate(job.ops)}
+    for op in job.ops:
+        if op.parent is not None:
+            assert pos[op.parent] < pos[op.id]
+    assert job.ops[-1].kind == "heal"
+
+
+def test_closed_box_needs_two_stages():
+    stack = Stack(sheets=3, thickness=3, size=(100, 100), name="box")
+    _square(stack, 60, 0, "floor")
+    stack.extrude(Pos(50, 50) * (Rectangle(60, 60) - Rectangle(40, 40)), sheets=1, name="wall")
+    _square(stack, 60, 2, "lid")
+    job = stack.compile()
+    outcome = job.verify()
+    assert outcome.ok, outcome
+    assert len(job.stages) == 2
+    assert job.stages[0].sheets == [0, 1] and job.stages[1].sheets == [0, 1, 2]
+    text = job.stages[1].instructions.lower()
+    assert "remove" in text and "sheet 1" in text and "(50.0, 50.0)" in text
+    assert "trapped" in job.stages[1].reason
+
+
+def test_closed_box_in_one_stage_is_refused():
+    stack = Stack(sheets=3, thickness=3, size=(100, 100), name="box")
+    _square(stack, 60, 0, "floor")
+    stack.extrude(Pos(50, 50) * (Rectangle(60, 60) - Rectangle(40, 40)), sheets=1, name="wall")
+    _square(stack, 60, 2, "lid")
+    with pytest.raises(PlanError, match="trapped"):
+        stack.compile(stages=[[0, 1, 2]])
+
+
+def _middle_overhang():
+    stack = Stack(sheets=3, thickness=3, size=(100, 100), name="middle")
+    _square(stack, 30, 0, "stem")
+    _square(stack, 50, 1, "shelf")
+    _square(stack, 50, 2, "lid")
+    stack.loosen("shelf", "lid")
+    return stack
+
+
+def test_middle_sheet_overhang_is_infeasible_in_one_stage():
+    with pytest.raises(PlanError) as err:
+        _middle_overhang().compile(stages=[[0, 1, 2]])
+    message = str(err.value)
+    assert "stem" in message and "sheet 1" in message and "(65.0, 65.0)" in message
+    assert "two stages" in message
+
+
+def test_middle_sheet_overhang_solved_with_two_stages():
+    job = _middle_overhang().compile()
+    outcome = job.verify()
+    assert outcome.ok, outcome
+    assert len(job.stages) == 2
+    assert "healing" in job.stages[1].reason and "sheet 1" in job.stages[1].reason
+    heals = [op for op in job.ops if op.kind == "heal"]
+    assert heals and all(op.sheet == job.stages[op.stage].top for op in heals)
+
+
+def test_incremental_mode_has_one_stage_per_sheet(scissors):
+    job = scissors.compile(stages="incremental")
+    assert [s.sheets for s in job.stages] == [[0], [0, 1], [0, 1, 2]]
+    assert job.verify().ok
+
+
+def test_kerf_moves_part_outlines_into_the_surplus():
+    stack = Stack(sheets=1, thickness=3, size=(100, 100))
+    _square(stack, 40, 0, "tile")
+    job = stack.compile()
+    (cut,) = [op for op in job.ops if op.kind == "cut"]
+    half = job.process.kerf / 2
+    xs = [x for x, _ in cut.points]
+    assert min(xs) == pytest.approx(30 - half, abs=1e-6)
+    assert max(xs) == pytest.approx(70 + half, abs=1e-6)
+
+
+def test_two_bodies_sharing_an_edge_are_cut_on_the_line():
+    stack = Stack(sheets=1, thickness=3, size=(100, 100))
+    stack.extrude(Pos(40, 50) * Rectangle(20, 20), sheets=0, name="left")
+    stack.extrude(Pos(60, 50) * Rectangle(20, 20), sheets=0, name="right")
+    stack.loosen("left", "right")
+    job = stack.compile()
+    outcome = job.verify()
+    assert outcome.ok, outcome
+    on_line = [op for op in job.ops if all(abs(x - 50) < 1e-6 for x, _ in op.points)]
+    assert on_line, "the shared edge x = 50 is cut on the line (the kerf is the clearance)"
+
+
+def test_json_round_trip_resimulates_the_same(scissors, tmp_path):
+    job = scissors.compile()
+    path = tmp_path / "job.json"
+    job.to_json(path)
+    again = Job.from_json(path)
+    a, b = job.verify(), again.verify()
+    assert a.ok == b.ok
+    assert sorted(tuple(sorted(map(str, p.labels))) for p in a.pieces) == sorted(
+        tuple(sorted(map(str, p.labels))) for p in b.pieces
+    )
+    assert again.to_json() == job.to_json()
+
+
+def test_report_lists_ops_stages_and_joint_strengths(scissors):
+    job = scissors.compile()
+    text = job.report()
+    assert "weld" in text and "stage 1" in text and "verify: ok" in text
+    joints = job.joints()
+    axle = [j for j in joints if j.body == "bottom_blade" and j.kind == "weld" and j.sheets == (0, 1)]
+    assert axle, joints
+    # the axle circle (r = 4) welded inside: length ~ 2 pi 4, 1.47 N per mm
+    assert axle[0].length == pytest.approx(2 * 3.14159 * 4, rel=0.05)
+    assert axle[0].strength_n(job.process) == pytest.approx(axle[0].length * 1.47, rel=1e-6)
+
+
+def test_unknown_stages_value_is_an_error(scissors):
+    with pytest.raises(StackError, match="stages"):
+        scissors.compile(stages="sometimes")
