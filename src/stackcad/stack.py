@@ -82,7 +82,7 @@ class Stack:
     """A stack of acrylic sheets and the parts built in it.
 
     Args:
-        sheets: number of sheets. Defaults to 3.
+        sheets: number of sheets. Defaults to the length of a ``thickness`` list, else 3.
         thickness: one thickness for all sheets, or one per sheet (bottom first), in mm.
             Defaults to 3.0.
         size: work area (width, height) in mm; it spans (0, 0)..(width, height).
@@ -95,7 +95,7 @@ class Stack:
 
     def __init__(
         self,
-        sheets: int = 3,
+        sheets: int | None = None,
         thickness: float | Sequence[float] = 3.0,
         size: tuple[float, float] = (200.0, 50.0),
         *,
@@ -104,8 +104,10 @@ class Stack:
         snap: float = 1e-3,
         process: Process = DEFAULT_PROCESS,
     ):
+        if sheets is None:
+            sheets = 3 if isinstance(thickness, (int, float)) else len(thickness)
         if not isinstance(sheets, int) or isinstance(sheets, bool) or sheets < 1:
-            raise StackDefinitionError(f"sheets must be a whole number >= 1, got {sheets!r}")
+            raise StackDefinitionError(f"sheets must be a whole number >= 1, got {sheets!r}: give at least one sheet")
         if isinstance(thickness, (int, float)):
             thicknesses = [float(thickness)] * sheets
         else:
@@ -116,7 +118,7 @@ class Stack:
                 )
         for i, t in enumerate(thicknesses):
             if not t > 0:
-                raise StackDefinitionError(f"sheet {i} has thickness {t} mm: thicknesses must be positive")
+                raise StackDefinitionError(f"sheet {i} has thickness {t:g} mm: give every sheet a positive thickness")
         width, height = (float(v) for v in size)
         if not (width > 0 and height > 0):
             raise StackDefinitionError(f"work area size must be positive, got {size!r}")
@@ -151,6 +153,7 @@ class Stack:
         self._by_id: dict[int, str] = {}
         self._loose: set[frozenset[str]] = set()
         self._welded: set[frozenset[str]] = set()
+        self._isolated: set[str] = set()  # loosen(a): a welds only by an explicit weld
 
     # -- sheets -------------------------------------------------------------------
     @property
@@ -185,25 +188,32 @@ class Stack:
         """
         import build123d as bd
 
-        lo, hi = self._sheet_range(sheets, name)
+        name = name or self._free_name()
+        self._check_name(name)
         faces = list(getattr(sketch, "faces", lambda: [])())
         if not faces:
-            raise SketchError(f"part '{name or '?'}': stack.extrude needs a Sketch or Face, got {type(sketch).__name__}")
+            raise SketchError(f"part '{name}': stack.extrude needs a Sketch or Face, got {type(sketch).__name__}")
+        c = faces[0].center()
+        lo, hi = self._sheet_range(sheets, name, where=fmt_point(c.X, c.Y))
+        on = f"on {_span_of(lo, hi)}"
         z0 = None
         for f in faces:
             c = f.center()
             if f.geom_type.name != "PLANE":
                 raise SketchError(
-                    f"part '{name or '?'}': the sketch is not planar at {fmt_point(c.X, c.Y)}: draw it on Plane.XY"
+                    f"part '{name}' {on}: the sketch is not planar at {fmt_point(c.X, c.Y)}: draw it on Plane.XY"
                 )
             if abs(abs(f.normal_at().Z) - 1) > 1e-6:
                 raise SketchError(
-                    f"part '{name or '?'}': the sketch is not horizontal at {fmt_point(c.X, c.Y)}: "
+                    f"part '{name}' {on}: the sketch is not horizontal at {fmt_point(c.X, c.Y)}: "
                     f"draw it on Plane.XY (or a plane parallel to it)"
                 )
             bb = f.bounding_box()
             if bb.max.Z - bb.min.Z > 1e-6 or (z0 is not None and abs(bb.min.Z - z0) > 1e-6):
-                raise SketchError(f"part '{name or '?'}': the sketch's faces lie at different heights: keep them in one plane")
+                raise SketchError(
+                    f"part '{name}' {on}: the sketch's faces lie at different heights at {fmt_point(c.X, c.Y)}: "
+                    f"keep them in one plane"
+                )
             z0 = bb.min.Z
         bottom, top = self.sheets[lo].z, self.sheets[hi].top
         moved = [f.moved(bd.Location((0, 0, bottom - z0))) for f in faces]
@@ -220,48 +230,74 @@ class Stack:
                 when added with ``bodies_by``. Defaults to ``part<N>``.
             bodies_by: ``"color"`` adds each child solid as its own part; children of the
                 same colour weld into one body, different colours stay loose (the paper's rule).
+                A solid takes the ``color`` of its nearest coloured ancestor in the
+                compound's ``children`` tree.
 
         Returns:
             The build123d shape (or the list of child shapes with ``bodies_by``).
         """
+        if bodies_by is not None and bodies_by != "color":
+            raise BodyError(f"bodies_by must be 'color', got {bodies_by!r}")
         shape = _as_build123d(shape, name)
         if bodies_by is None:
             return self._register(shape, name)
-        if bodies_by != "color":
-            raise BodyError(f"bodies_by must be 'color', got {bodies_by!r}")
-        base = name or f"part{len(self._parts) + 1}"
-        children = list(shape.solids())
-        added, colours = [], {}
-        for i, child in enumerate(children):
-            colour = getattr(child, "color", None) or getattr(shape, "color", None)
-            key = _colour_key(colour)
-            added.append(self._register(child, f"{base}.{i}"))
-            colours[f"{base}.{i}"] = key
+        base = name or self._free_name()
+        # every child is checked before any is registered: a failed add leaves the stack unchanged
+        pending: list[Part] = []
+        colours: dict[str, tuple | None] = {}
+        for i, (child, colour) in enumerate(_coloured_solids(shape)):
+            part = self._prepare(child, f"{base}.{i}", pending)
+            pending.append(part)
+            colours[part.name] = _colour_key(colour)
+        for part in pending:
+            self._commit(part)
         names = list(colours)
         for i, a in enumerate(names):
             for b in names[i + 1 :]:
                 (self._welded if colours[a] == colours[b] else self._loose).add(frozenset((a, b)))
         self._invalidate()
-        return added
+        return [p.shape for p in pending]
 
     def _register(self, shape, name: str | None):
+        part = self._prepare(shape, name or self._free_name(), [])
+        self._commit(part)
+        return shape
+
+    def _prepare(self, shape, name: str, pending: list[Part]) -> Part:
+        """Slice and check a part against the stack (and ``pending`` parts) without registering it."""
         from .slicing import slice_part
 
-        name = name or f"part{len(self._parts) + 1}"
-        if name in self._parts:
-            raise PartError(f"the name '{name}' is used twice: give each part its own name")
+        self._check_name(name, pending)
         sl = slice_part(name, shape, self.boundaries, self.tolerance, self.snap)
         part = Part(name, shape, sl.lo, sl.hi, sl.footprints, sl.edges)
         self._check_inside(part)
-        self._check_overlaps(part)
+        self._check_overlaps(part, pending)
+        return part
+
+    def _commit(self, part: Part) -> None:
         try:
-            shape.label = name
+            part.shape.label = part.name
         except AttributeError:
             pass
-        self._parts[name] = part
-        self._by_id[id(shape)] = name
+        self._parts[part.name] = part
+        self._by_id[id(part.shape)] = part.name
         self._invalidate()
-        return shape
+
+    def _free_name(self) -> str:
+        i = len(self._parts) + 1
+        while f"part{i}" in self._parts:
+            i += 1
+        return f"part{i}"
+
+    def _check_name(self, name: str, pending: Iterable[Part] = ()) -> None:
+        other = self._parts.get(name) or next((p for p in pending if p.name == name), None)
+        if other is not None:
+            fp = other.footprints[other.lo]
+            p = fp.representative_point()
+            raise PartError(
+                f"the name '{name}' is used twice: a part of that name is already on {_span(other)} at "
+                f"{fmt_point(p.x, p.y)}: give each part its own name"
+            )
 
     def _check_inside(self, part: Part) -> None:
         area = box(0, 0, self.width, self.height).buffer(self.snap)
@@ -274,8 +310,8 @@ class Stack:
                     f"sheet {sheet} at {fmt_point(p.x, p.y)}: move it inside (0, 0)..({self.width:g}, {self.height:g})"
                 )
 
-    def _check_overlaps(self, part: Part) -> None:
-        for other in self._parts.values():
+    def _check_overlaps(self, part: Part, pending: Iterable[Part] = ()) -> None:
+        for other in [*self._parts.values(), *pending]:
             for sheet in set(part.footprints) & set(other.footprints):
                 shared = part.footprints[sheet].intersection(other.footprints[sheet])
                 if shared.area > TOUCH:
@@ -308,11 +344,13 @@ class Stack:
         """Disconnect the given parts from each other (the paper's loosen tool).
 
         ``loosen(a, b, c)`` disconnects every pair among them; ``loosen(a)`` alone
-        disconnects ``a`` from every part it touches.
+        disconnects ``a`` from every part it touches, including parts added later, and
+        drops earlier welds of ``a``; a later ``weld(a, ...)`` still welds it.
         """
         if len(parts) == 1:
             name = self.part(parts[0]).name
-            pairs = [frozenset(p) for p in self.touching() if name in p]
+            self._isolated.add(name)
+            pairs = [p for p in self._welded if name in p]
         else:
             names = self._names(parts, "loosen")
             pairs = [frozenset((a, b)) for i, a in enumerate(names) for b in names[i + 1 :]]
@@ -367,7 +405,7 @@ class Stack:
                 n = parent[n]
             return n
 
-        links = [p for p in self.touching() if frozenset(p) not in self._loose]
+        links = [p for p in self.touching() if frozenset(p) not in self._loose and not self._isolated.intersection(p)]
         links += [tuple(p) for p in self._welded]
         for a, b in links:
             ra, rb = find(a), find(b)
@@ -427,7 +465,9 @@ class Stack:
         self.__dict__.pop("bodies", None)
         self.__dict__.pop("_sheet_maps", None)
 
-    def _sheet_range(self, sheets: SheetsLike, name: str | None) -> tuple[int, int]:
+    def _sheet_range(self, sheets: SheetsLike, name: str, where: str = "") -> tuple[int, int]:
+        at = f" at {where}" if where else ""
+        n = len(self.sheets)
         if isinstance(sheets, int) and not isinstance(sheets, bool):
             lo = hi = sheets
         else:
@@ -435,12 +475,13 @@ class Stack:
                 lo, hi = (int(s) for s in sheets)
             except (TypeError, ValueError):
                 raise PartError(
-                    f"part '{name or '?'}': sheets must be a sheet index or a (first, last) pair, got {sheets!r}"
+                    f"part '{name}'{at}: sheets must be a sheet index or a (first, last) pair, got {sheets!r}: "
+                    f"give e.g. sheets=0 or sheets=(0, {n - 1})"
                 ) from None
-        n = len(self.sheets)
         if not (0 <= lo <= hi < n):
             raise PartError(
-                f"part '{name or '?'}': sheets={sheets!r} is not in this stack, which has sheets 0..{n - 1}"
+                f"part '{name}'{at}: sheets={sheets!r} is not in this stack, which has sheets 0..{n - 1}: "
+                f"choose sheets between 0 and {n - 1}, first <= last"
             )
         return lo, hi
 
@@ -470,7 +511,32 @@ class Stack:
 
 
 def _span(p: Part) -> str:
-    return f"sheet {p.lo}" if p.lo == p.hi else f"sheets {p.lo}-{p.hi}"
+    return _span_of(p.lo, p.hi)
+
+
+def _span_of(lo: int, hi: int) -> str:
+    return f"sheet {lo}" if lo == hi else f"sheets {lo}-{hi}"
+
+
+def _coloured_solids(shape) -> list[tuple[object, object]]:
+    """(solid, colour) for each solid of ``shape``, in order.
+
+    ``Compound.solids()`` returns fresh wrappers without ``color``, so the colours are read
+    from the ``children`` tree: a solid takes its nearest coloured ancestor's colour.
+    """
+    out: list[tuple[object, object]] = []
+
+    def walk(node, inherited) -> None:
+        colour = getattr(node, "color", None) or inherited
+        kids = list(getattr(node, "children", None) or ())
+        if kids:
+            for kid in kids:
+                walk(kid, colour)
+        else:
+            out.extend((solid, colour) for solid in node.solids())
+
+    walk(shape, None)
+    return out
 
 
 def _colour_key(colour) -> tuple | None:
