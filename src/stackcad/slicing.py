@@ -37,7 +37,10 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
     """Footprints of ``shape`` per sheet; ``boundaries`` are the sheet boundary heights z_0..z_n."""
     levels: dict[int, list[tuple[int, object]]] = {}  # boundary index -> [(+1 down / -1 up, polygon)]
     side_faces = []
-    for face in shape.faces():
+    faces = list(shape.faces())
+    if not faces:
+        raise PartError(f"part '{name}' is empty: it has no faces; check the booleans that made it")
+    for face in faces:
         kind, nz = _orientation(face)
         c = face.center()
         if kind == "horizontal":
@@ -65,7 +68,8 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
                 f"chamfer or fillet on edges that are not vertical)"
             )
     if not levels:
-        raise PartError(f"part '{name}' has no horizontal faces: it is not a prism on the sheets")
+        raise PartError(f"part '{name}' has no horizontal faces{_where(shape, boundaries)}: give it a flat "
+                        f"top and bottom on sheet boundaries, e.g. build it with stack.extrude(sketch, sheets=...)")
 
     footprints: dict[int, object] = {}
     current = Polygon()
@@ -79,7 +83,8 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
             if not current.is_empty:
                 footprints[sheet] = current
     if not footprints:
-        raise PartError(f"part '{name}' is empty: its faces enclose no material")
+        raise PartError(f"part '{name}' is empty{_where(shape, boundaries)}: its faces enclose no material; "
+                        f"check the booleans that made it")
     lo, hi = min(footprints), max(footprints)
     return PartSlices(lo, hi, footprints, _side_edges(name, side_faces, boundaries, tolerance, snap))
 
@@ -124,6 +129,16 @@ def _exact_edge(name: str, edge, tolerance: float) -> ExactEdge:
         c = edge.arc_center
         return ExactEdge(name, "arc" if not edge.is_closed else "circle", pts, (c.X, c.Y), edge.radius)
     return ExactEdge(name, kind, pts)
+
+
+def _where(shape, boundaries: list[float]) -> str:
+    """' in sheet N at (x, y)' for a shape's bounding-box centre, or '' for a null shape."""
+    try:
+        c = shape.bounding_box().center()
+    except Exception:  # a null shape has no box
+        return ""
+    sheet = _sheet_at(c.Z, boundaries)
+    return (f" in sheet {sheet}" if sheet is not None else "") + f" at {fmt_point(c.X, c.Y)}"
 
 
 def _boundary_index(z: float, boundaries: list[float], snap: float) -> int | None:
