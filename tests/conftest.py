@@ -1,0 +1,63 @@
+"""Shared fixtures: the example models, the model-file cases, and an almost-equal helper."""
+
+from __future__ import annotations
+
+import runpy
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+CASES = Path(__file__).resolve().parent / "cases"
+
+
+def run_model(path: Path | str) -> dict:
+    """Run a model script the way the CLI does (``__name__`` is not ``"__main__"``); its namespace."""
+    return runpy.run_path(str(path), run_name="__stackcad__")
+
+
+@pytest.fixture
+def scissors_ns() -> dict:
+    """The namespace of examples/scissors.py, freshly run (tests may change the stack)."""
+    return run_model(EXAMPLES / "scissors.py")
+
+
+@pytest.fixture
+def scissors(scissors_ns):
+    """The scissors ``Stack`` of examples/scissors.py."""
+    return scissors_ns["stack"]
+
+
+@pytest.fixture
+def cases_dir() -> Path:
+    """tests/cases: one small model file per failure mode, plus ok_two_sheets.py."""
+    return CASES
+
+
+@pytest.fixture
+def approx():
+    """``approx(expected, tol=1e-6)``: pytest.approx with an absolute tolerance (numbers or sequences)."""
+
+    def _approx(expected, tol: float = 1e-6):
+        return pytest.approx(expected, abs=tol)
+
+    return _approx
+
+
+def state(stack) -> tuple:
+    """Everything a failed call must leave alone: parts, spans, bodies, and (if any) the region maps."""
+    parts = tuple((p.name, p.lo, p.hi, tuple(sorted((s, round(fp.area, 9)) for s, fp in p.footprints.items()))) for p in stack.parts)
+    bodies = tuple(stack.bodies)
+    maps = ()
+    if stack.parts:
+        maps = tuple(
+            tuple(sorted(((r.label or ""), round(r.polygon.area, 6)) for r in m.regions)) for m in stack.sheet_maps()
+        )
+    return parts, bodies, maps
+
+
+@pytest.fixture
+def stack_state():
+    """``stack_state(stack)``: a comparable snapshot of a stack (see ``state``)."""
+    return state
