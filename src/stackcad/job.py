@@ -168,6 +168,31 @@ class Job:
             text = Path(source).read_text(encoding="utf-8")
         return cls.from_dict(json.loads(text))
 
+    # -- laser files (stackcad.pens, stackcad.export) ----------------------------
+    def pen_plan(self, machine=None, material=None):
+        """The pen sets of every stage on ``machine`` (profile or name; default: the job's)."""
+        from .export import _resolve
+        from .pens import pen_plan
+        from .profiles import load_machine, load_material
+
+        return pen_plan(
+            self, _resolve(machine, self.machine, load_machine), _resolve(material, self.material, load_material)
+        )
+
+    def estimate(self, machine=None) -> float:
+        """Estimated laser time in seconds over all stages and sets (see PenSet.seconds)."""
+        from .export import _resolve
+        from .profiles import load_machine
+
+        machine = _resolve(machine, self.machine, load_machine)
+        return sum(s.seconds(machine) for s in self.pen_plan(machine))
+
+    def save(self, directory: str | Path, formats=None, name: str | None = None, **profiles) -> list[Path]:
+        """Write the laser files, job.json and README.txt into ``directory`` (see export.save)."""
+        from .export import save
+
+        return save(self, directory, formats, name, **profiles)
+
 
 def _ring(coords) -> list[list[float]]:
     return [[round(x, 6), round(y, 6)] for x, y in list(coords)[:-1]]

@@ -1,0 +1,140 @@
+"""Export: a job as files for real laser software, per stage and per pen set.
+
+:func:`save` plans the pens on the machine (stackcad.pens), renders every requested
+format in memory, adds a settings table per set, ``job.json`` (the job with its pens) and
+README.txt, then writes the folder at once (export.files.commit). Each writer module
+(``svg``, ``las``, ``lightburn``, ``gcode``, ``dxf``) has one entry point,
+``render(job, pen_set, machine) -> bytes``, so it works on a job read back from
+``job.json`` as well as on a fresh one. Output is deterministic: the same job gives the
+same bytes (no dates; provenance comes from ``job.provenance``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING, Callable, Iterable, TypeVar
+
+from ..errors import ProfileError
+from ..pens import PenSet, pen_plan
+from ..profiles import Machine, Material, load_machine, load_material
+from . import dxf, files, gcode, las, lightburn, readme, svg, table
+
+if TYPE_CHECKING:
+    from ..job import Job
+
+__all__ = ["WRITERS", "save", "outputs"]
+
+WRITERS: dict[str, ModuleType] = {"svg": svg, "las": las, "lbrn2": lightburn, "gcode": gcode, "dxf": dxf}
+"""Writer module per format (file extension)."""
+
+
+def save(
+    job: "Job",
+    directory: str | Path,
+    formats: Iterable[str] | None = None,
+    name: str | None = None,
+    *,
+    machine: Machine | str | None = None,
+    material: Material | str | None = None,
+) -> list[Path]:
+    """Write the job's laser files, settings tables, ``job.json`` and README.txt.
+
+    Args:
+        job: the compiled job.
+        directory: output folder, created if needed.
+        formats: extensions from ``WRITERS``. Defaults to the machine's ``formats``.
+        name: file stem. Defaults to the job's name.
+        machine: profile or profile name. Defaults to ``job.machine``.
+        material: profile or profile name. Defaults to ``job.material``.
+
+    Returns:
+        The paths written.
+
+    Raises:
+        ProfileError: a format the machine does not take, or a job larger than its bed.
+        PlanError: an op the pens cannot express (see stackcad.pens).
+    """
+    machine = _resolve(machine, job.machine, load_machine)
+    material = _resolve(material, job.material, load_material)
+    stem = files.safe_name(name or job.name)
+    return files.commit(Path(directory), outputs(job, machine, material, formats, stem), stem)
+
+
+def outputs(
+    job: "Job", machine: Machine, material: Material, formats: Iterable[str] | None, name: str
+) -> dict[str, bytes]:
+    """Every file of the folder, rendered in memory: file name -> bytes."""
+    chosen = list(formats) if formats is not None else list(machine.formats)
+    for fmt in chosen:
+        if fmt not in WRITERS:
+            raise ProfileError(f"unknown format {fmt!r}: stackcad writes {', '.join(WRITERS)}")
+        if fmt not in machine.formats:
+            raise ProfileError(
+                f"machine {machine.name} takes {', '.join(machine.formats)}, not {fmt}: "
+                f"choose a machine profile that takes {fmt}"
+            )
+    width, height = machine.bed
+    if job.width > width + 1e-9 or job.height > height + 1e-9:
+        raise ProfileError(
+            f"the job's work area {job.width:g} x {job.height:g} mm is larger than the bed of "
+            f"{machine.name} ({width:g} x {height:g} mm)"
+        )
+    sets = pen_plan(job, machine, material)
+    out: dict[str, bytes] = {}
+    for pen_set in sets:
+        base = files.stem(name, pen_set)
+        for fmt in chosen:
+            # Looked up at call time, so a writer can be replaced (or made to fail in a test).
+            out[f"{base}.{fmt}"] = WRITERS[fmt].render(job, pen_set, machine)
+        out[f"{base}.settings.csv"] = table.render(job, pen_set, machine)
+    out["job.json"] = _with_pens(job, sets, machine).to_json().encode("utf-8")
+    listed = ["job.json", "README.txt", *[f for f in out if f != "job.json"]]
+    out["README.txt"] = readme.render(job, sets, machine, material, name, chosen, listed)
+    return out
+
+
+P = TypeVar("P", Machine, Material)
+
+
+def _resolve(given: P | str | None, fallback: str, load: Callable[[str], P]) -> P:
+    """A profile as given, or loaded by name (the job's own when not given)."""
+    if given is None or isinstance(given, str):
+        return load(given or fallback)
+    return given
+
+
+def _with_pens(job: "Job", sets: list[PenSet], machine: Machine) -> "Job":
+    """A copy of ``job`` whose ``extras`` record the pens and time estimate of this export."""
+    pens = [
+        {
+            "stage": s.stage.index,
+            "set": s.number,
+            "machine": machine.name,
+            "seconds": round(s.seconds(machine), 1),
+            "table_offset": s.table_offset,
+            "before": list(s.before),
+            "after": list(s.after),
+            "pens": [
+                {
+                    "index": p.index,
+                    "color": p.color,
+                    "kind": p.kind,
+                    "label": p.label,
+                    "sheets": list(p.sheets),
+                    "depth": round(p.depth, 6),
+                    "power": round(p.power, 6),
+                    "speed": round(p.speed, 6),
+                    "ppi": p.ppi,
+                    "z_offset": round(p.z_offset, 6),
+                    "air": p.air,
+                    "passes": p.passes,
+                    "ops": [t.op for t in p.paths],
+                }
+                for p in s.pens
+            ],
+        }
+        for s in sets
+    ]
+    return dataclasses.replace(job, extras={**job.extras, "pens": pens})

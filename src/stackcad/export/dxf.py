@@ -1,0 +1,90 @@
+"""DXF for RDWorks, Ruida and other CAD-driven lasers: one file per pen set.
+
+Per FORMATS.md ("DXF"): R2010 (true colour needs R2004 or later), units mm
+(``$INSUNITS = 4``), one layer per pen named for its operation, every entity carrying both
+the nearest AutoCAD Colour Index and the pen's exact true colour. Toolpaths are
+LWPOLYLINEs, closed ones flagged closed; circular runs become bulges, so arcs stay exact.
+DXF carries no laser settings: the settings table beside it does. y up, as in the job.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from functools import lru_cache
+from typing import TYPE_CHECKING
+
+from .arcs import Arc, segments
+
+if TYPE_CHECKING:
+    from ..job import Job
+    from ..pens import PenSet, Toolpath
+    from ..profiles import Machine
+
+VERSION = "R2010"
+_NOT_IN_LAYER_NAMES = re.compile(r'[<>/\\":;?*|=`]')
+
+
+def render(job: "Job", pen_set: "PenSet", machine: "Machine") -> bytes:
+    """The DXF of one pen set."""
+    import ezdxf  # ~0.3 s to import: only when a DXF is written
+    from ezdxf import units
+    from ezdxf.colors import rgb2int
+
+    doc = ezdxf.new(VERSION, setup=False)
+    doc.units = units.MM
+    doc.header["$MEASUREMENT"] = 1  # metric
+    msp = doc.modelspace()
+    # Extents and limits of the work area, so viewers open on the job. ezdxf copies layout
+    # extents into the header only when extmin is not (0, 0, 0), so set the header too.
+    extmin, extmax = (0.0, 0.0, 0.0), (job.width, job.height, 0.0)
+    msp.reset_extents(extmin, extmax)
+    doc.header["$EXTMIN"], doc.header["$EXTMAX"] = extmin, extmax
+    msp.reset_limits((0.0, 0.0), (job.width, job.height))
+    for pen in pen_set.pens:
+        rgb = _rgb(pen.color)
+        attribs = {"layer": layer_name(pen.name), "color": aci(pen.color), "true_color": rgb2int(rgb)}
+        doc.layers.add(attribs["layer"], color=attribs["color"], true_color=attribs["true_color"])
+        for _ in range(pen.passes):
+            for path in pen.paths:
+                msp.add_lwpolyline(vertices(path), format="xyb", close=path.closed, dxfattribs=attribs)
+    stream = io.StringIO()
+    # Fixed dates and GUIDs: ezdxf otherwise stamps every file with the time of writing.
+    previous = ezdxf.options.write_fixed_meta_data_for_testing
+    ezdxf.options.write_fixed_meta_data_for_testing = True
+    try:
+        doc.write(stream)
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = previous
+    return stream.getvalue().encode("utf-8")
+
+
+def vertices(path: "Toolpath") -> list[tuple[float, float, float]]:
+    """LWPOLYLINE (x, y, bulge) vertices; a bulge describes the segment leaving its vertex."""
+    out: list[tuple[float, float, float]] = []
+    for seg in segments(path.points, path.closed):
+        pieces = seg.quarters() if isinstance(seg, Arc) else [seg]
+        out += [(p.start[0], p.start[1], p.bulge if isinstance(p, Arc) else 0.0) for p in pieces]
+    if not path.closed:
+        out.append((path.points[-1][0], path.points[-1][1], 0.0))
+    return out
+
+
+def layer_name(name: str) -> str:
+    """``name`` with the characters DXF layer names may not hold replaced by ``_``."""
+    return _NOT_IN_LAYER_NAMES.sub("_", name)
+
+
+@lru_cache(maxsize=None)
+def aci(color: str) -> int:
+    """The AutoCAD Colour Index nearest to ``#RRGGBB`` (black is 7, drawn black on white)."""
+    from ezdxf.colors import aci2rgb
+
+    rgb = _rgb(color)
+    if rgb == (0, 0, 0):
+        return 7
+    return min(range(1, 256), key=lambda i: sum((a - b) ** 2 for a, b in zip(aci2rgb(i), rgb)))
+
+
+def _rgb(color: str) -> tuple[int, int, int]:
+    return int(color[1:3], 16), int(color[3:5], 16), int(color[5:7], 16)
