@@ -54,6 +54,8 @@ _HEAL_TOL = 1e-3
 stops this short of its ends (so that a sever crossing there is not taken in)."""
 _TINY = 1e-4
 """Area (mm²) below which an overlap is rounding noise, not material."""
+_CORE = 1e-3
+"""Shapes overlap where one reaches this deep into the other (see _Partition)."""
 _GRID = 1e-6
 """Sever lines are noded on this grid, so that coincident paths of two ops merge exactly."""
 _NEAR = 1e-5
@@ -218,14 +220,18 @@ class _Fusion:
     strip: Polygon
     releases: list[tuple[int, Polygon]] = field(default_factory=list)
     """(m, zone) of each release on this side: no fusion in the zone from interface m-1 up."""
+    _left: dict = field(default_factory=dict, repr=False)
 
     def at(self, interface: int) -> Polygon | None:
         """The strip that still welds ``interface``: what no release has taken away."""
         if not self.low <= interface < self.top:
             return None
-        zones = [zone for m, zone in self.releases if m - 1 <= interface]
-        strip = self.strip.difference(shapely.union_all(zones)) if zones else self.strip
-        return None if strip.area <= _TINY else strip
+        which = tuple(k for k, (m, _) in enumerate(self.releases) if m - 1 <= interface)
+        if which not in self._left:
+            zones = [self.releases[k][1] for k in which]
+            strip = self.strip.difference(shapely.union_all(zones)) if zones else self.strip
+            self._left[which] = None if strip.area <= _TINY else strip
+        return self._left[which]
 
 
 class _Machine:
@@ -329,21 +335,23 @@ class _Machine:
 def _erase(severs: list[tuple[int, LineString]], zone: Polygon, caps: list[LineString]):
     """The sever lines left after a heal closes whatever lies inside its zone.
 
-    All lines are noded together (and split where the zone ends), so a parallel sever
-    inside the zone goes with the healed one, while a sever that crosses the zone keeps
-    every bit outside it.
+    The lines that reach the zone are noded together (and split where the zone ends), so
+    a parallel sever inside the zone goes with the healed one, while a sever that crosses
+    the zone keeps every bit outside it.
     """
-    if not severs:
+    lines = np.array([line for _, line in severs], dtype=object)
+    near = shapely.intersects(zone, lines) if len(lines) else np.zeros(0, dtype=bool)
+    if not near.any():
         return severs
-    lines = [line for _, line in severs]
-    pieces = _line_parts(shapely.union_all(lines + caps, grid_size=_GRID))
+    kept = [sever for sever, hit in zip(severs, near) if not hit]
+    tagged = [sever for sever, hit in zip(severs, near) if hit]
+    pieces = _line_parts(shapely.union_all(list(lines[near]) + caps, grid_size=_GRID))
     pieces = pieces[~shapely.covers(zone, pieces)]
-    tree = STRtree(lines)
-    kept = []
+    tree = STRtree(lines[near])
     for piece in pieces:
         owners = tree.query(piece.interpolate(0.5, normalized=True), "dwithin", _NEAR)
         if len(owners):  # else the piece is a bit of a cap, not a sever
-            kept.append((severs[int(owners.min())][0], piece))
+            kept.append((tagged[int(owners.min())][0], piece))
     return kept
 
 
@@ -363,18 +371,18 @@ class _Design:
         for m in sheet_maps:
             zones = [(_zone(r.polygon, kerf), r.label) for r in m.regions]
             zones = [(z, label) for z, label in zones if not z.is_empty]
-            self.zones[m.index] = (np.array([z for z, _ in zones], dtype=object), [l for _, l in zones])
+            self.zones[m.index] = (_prepared(np.array([z for z, _ in zones], dtype=object)), [l for _, l in zones])
         self.bodies = sorted({r.label for m in sheet_maps for r in m.regions if r.label is not None})
         self._trees: dict[int, STRtree] = {}
 
-    def labels_of(self, sheet: int, cells: np.ndarray) -> list[frozenset]:
-        """The labels each cell holds: zones it overlaps by more than rounding noise."""
+    def labels_of(self, sheet: int, cores: np.ndarray) -> list[frozenset]:
+        """The labels each cell (given by its core) holds: the zones it meets."""
         zones, labels = self.zones[sheet]
-        found = [set() for _ in cells]
-        if len(zones) and len(cells):
-            ci, zi = STRtree(zones).query(cells, predicate="intersects")
-            area = shapely.area(shapely.intersection(cells[ci], zones[zi]))
-            for c, z in zip(ci[area > _TINY], zi[area > _TINY]):
+        found = [set() for _ in cores]
+        if len(zones) and len(cores):
+            ci, zi = STRtree(zones).query(cores)
+            real = _intersect(cores[ci], zones[zi])
+            for c, z in zip(ci[real], zi[real]):
                 found[c].add(labels[z])
         return [frozenset(s) for s in found]
 
@@ -419,34 +427,43 @@ _NOWHERE = object()
 
 
 class _Partition:
-    """Cells of the sheets present, the strips that join them, and the pieces they form."""
+    """Cells of the sheets present, the strips that join them, and the pieces they form.
+
+    Two shapes *overlap* where one meets the other's core, the cell shrunk by _CORE:
+    rounding slivers left by noding never reach a core, and a strip that runs along the
+    far side of a sever only touches the cell there.
+    """
 
     def __init__(self, machine: _Machine, design: _Design, sheets: list[int]):
         self.machine, self.design, self.sheets = machine, design, sorted(sheets)
-        sheet_of, geoms, labels = [], [], []
+        sheet_of, geoms = [], []
         for s in self.sheets:
             cells = _sheet_cells(machine.maps[s], machine.severs[s], machine.void[s], machine.process)
             sheet_of += [s] * len(cells)
             geoms += list(cells)
-            labels += design.labels_of(s, cells)
         self.sheet_of = np.array(sheet_of, dtype=int)
         self.geoms = np.array(geoms, dtype=object)
-        self.labels = labels
+        self.cores = _prepared(shapely.buffer(self.geoms, -_CORE))
         self.trees = {s: self._tree(s) for s in self.sheets}
+        self.labels: list[frozenset] = [frozenset()] * len(self.geoms)
+        for s in self.sheets:
+            idx = self.trees[s][1]
+            for c, held in zip(idx, design.labels_of(s, self.cores[idx])):
+                self.labels[c] = held
         self.links = self._links()
         self.pieces, self.piece_of_cell = self._pieces()
+        self.above, self.below = self._stacking()
 
     def _tree(self, sheet: int) -> tuple[STRtree, np.ndarray]:
         idx = np.flatnonzero(self.sheet_of == sheet)
-        return STRtree(self.geoms[idx]), idx
+        return STRtree(self.cores[idx]), idx
 
-    def cells_under(self, geoms: np.ndarray, sheet: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(geom index, cell index, overlap) for every real overlap of ``geoms`` with cells of ``sheet``."""
+    def cells_under(self, geoms: np.ndarray, sheet: int) -> tuple[np.ndarray, np.ndarray]:
+        """(geom index, cell index) for every overlap of ``geoms`` with the cells of ``sheet``."""
         tree, idx = self.trees[sheet]
-        gi, ci = tree.query(geoms, predicate="intersects")
-        overlap = shapely.intersection(geoms[gi], self.geoms[idx[ci]])
-        real = shapely.area(overlap) > _TINY
-        return gi[real], idx[ci[real]], overlap[real]
+        gi, ci = tree.query(geoms)
+        real = _intersect(geoms[gi], self.cores[idx[ci]])
+        return gi[real], idx[ci[real]]
 
     def piece_at(self, sheet: int, points: np.ndarray) -> np.ndarray:
         """Index of the piece whose cell contains each point, -1 where there is none."""
@@ -455,6 +472,9 @@ class _Partition:
         pi, ci = tree.query(points, predicate="within")
         out[pi] = self.piece_of_cell[idx[ci]]
         return out
+
+    def cells_of(self, piece: Piece) -> np.ndarray:
+        return np.flatnonzero(self.piece_of_cell == piece.index)
 
     def _links(self) -> list[tuple[int, int, _Fusion, int]]:
         """(lower cell, upper cell, fusion, interface) for each join a strip makes."""
@@ -465,10 +485,11 @@ class _Partition:
                 continue
             live = [(f, f.at(i)) for f in self.machine.fusions]
             live = [(f, strip) for f, strip in live if strip is not None]
-            strips = np.array([strip for _, strip in live], dtype=object)
+            strips = _prepared(np.array([strip for _, strip in live], dtype=object))
             below, above = _by_first(self.cells_under(strips, i)), _by_first(self.cells_under(strips, i + 1))
             for k in below.keys() & above.keys():
-                links += [(a, b, live[k][0], i) for a, b in _overlapping(below[k], above[k])]
+                pairs = _overlapping(strips[k], below[k], above[k], self.geoms)
+                links += [(a, b, live[k][0], i) for a, b in pairs]
         return links
 
     def _pieces(self) -> tuple[list[Piece], np.ndarray]:
@@ -486,40 +507,58 @@ class _Partition:
             piece_of_cell[cells] = index
         return [piece for piece, _ in found], piece_of_cell
 
-    def _piece(self, cells: list[int]) -> Piece:
+    def _piece(self, cells: np.ndarray) -> Piece:
         held = set().union(*(self.labels[c] for c in cells))
         bodies = sorted(label for label in held if label is not None)
         surplus = None in held or not bodies
         labels = tuple(bodies) + ((None,) if surplus else ())
         return Piece(-1, labels, [(int(self.sheet_of[c]), self.geoms[c]) for c in cells])
 
-    def cells_of(self, piece: Piece) -> np.ndarray:
-        return np.flatnonzero(self.piece_of_cell == piece.index)
-
-    def stacked(self, piece: Piece) -> tuple[set[int], set[int]]:
-        """Indices of the other pieces with material above / below ``piece``'s cells."""
-        above, below = set(), set()
-        mine = self.cells_of(piece)
-        for s in set(self.sheet_of[mine]):
-            geoms = self.geoms[mine[self.sheet_of[mine] == s]]
-            for t in self.sheets:
-                if t != s:
-                    _, cells, _ = self.cells_under(geoms, t)
-                    (above if t > s else below).update(int(self.piece_of_cell[c]) for c in cells)
-        return above - {piece.index}, below - {piece.index}
+    def _stacking(self) -> tuple[dict[int, set[int]], dict[int, set[int]]]:
+        """For each surplus piece, the other pieces with material above it and below it."""
+        surplus = np.array([self.pieces[k].is_surplus for k in self.piece_of_cell], dtype=bool)
+        above: dict[int, set[int]] = {p.index: set() for p in self.pieces if p.is_surplus}
+        below: dict[int, set[int]] = {p.index: set() for p in self.pieces if p.is_surplus}
+        for s, t in ((s, t) for s in self.sheets for t in self.sheets if s < t):
+            low, high = self.trees[s][1], self.trees[t][1]
+            li, hi = self.trees[t][0].query(self.cores[low])
+            li, hi = low[li], high[hi]
+            wanted = surplus[li] | surplus[hi]
+            li, hi = li[wanted], hi[wanted]
+            real = _intersect(self.cores[li], self.cores[hi])
+            for a, b in zip(self.piece_of_cell[li[real]], self.piece_of_cell[hi[real]]):
+                if a != b:
+                    above.get(int(a), set()).add(int(b))
+                    below.get(int(b), set()).add(int(a))
+        return above, below
 
     def liftable(self) -> list[Piece]:
         """Surplus pieces the user can lift out, top down, until nothing more comes free."""
-        surplus = [p for p in self.pieces if p.is_surplus]
-        above = {p.index: self.stacked(p)[0] for p in surplus}
         left = {p.index for p in self.pieces}
         lifted: list[Piece] = []
         while True:
-            free = [p for p in surplus if p.index in left and not (above[p.index] & left)]
+            free = [self.pieces[k] for k in self.above if k in left and not (self.above[k] & left)]
             if not free:
                 return lifted
             lifted += free
             left -= {p.index for p in free}
+
+
+def _prepared(geoms: np.ndarray) -> np.ndarray:
+    shapely.prepare(geoms)
+    return geoms
+
+
+def _intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Element-wise ``a[i]`` intersects ``b[i]``, the smaller tested against the larger.
+
+    Prepared geometry makes the test cheap when the prepared one is the large one: a
+    frame of surplus with hundreds of holes against a small cell.
+    """
+    if not len(a):
+        return np.zeros(0, dtype=bool)
+    swap = shapely.get_num_coordinates(a) < shapely.get_num_coordinates(b)
+    return shapely.intersects(np.where(swap, b, a), np.where(swap, a, b))
 
 
 def _sheet_cells(sheet_map: SheetMap, severs, void: list[Polygon], process: Process) -> np.ndarray:
@@ -557,21 +596,20 @@ def _evaporated(cell: Polygon, release_offset: float) -> bool:
     return cell.buffer(-r).area < r * r
 
 
-def _by_first(hits: tuple[np.ndarray, np.ndarray, np.ndarray]) -> dict[int, list[tuple[int, Polygon]]]:
-    """Group (geom, cell, overlap) hits by geom."""
-    grouped: dict[int, list[tuple[int, Polygon]]] = defaultdict(list)
-    for g, c, o in zip(*hits):
-        grouped[int(g)].append((int(c), o))
+def _by_first(hits: tuple[np.ndarray, np.ndarray]) -> dict[int, list[int]]:
+    """Group (geom, cell) hits by geom."""
+    grouped: dict[int, list[int]] = defaultdict(list)
+    for g, c in zip(*hits):
+        grouped[int(g)].append(int(c))
     return grouped
 
 
-def _overlapping(below: list[tuple[int, Polygon]], above: list[tuple[int, Polygon]]):
-    """Pairs of cells (lower, upper) whose parts inside one strip overlap."""
+def _overlapping(strip: Polygon, below: list[int], above: list[int], geoms: np.ndarray):
+    """Pairs of cells (lower, upper) whose parts inside ``strip`` overlap."""
     if len(below) == 1 and len(above) == 1:  # the common case: one cell each side
-        return [(below[0][0], above[0][0])]
-    return [
-        (a, b) for (a, pa), (b, pb) in product(below, above) if pa.intersection(pb).area > _TINY
-    ]
+        return [(below[0], above[0])]
+    part = {c: strip.intersection(shapely.clip_by_rect(geoms[c], *strip.bounds)) for c in below + above}
+    return [(a, b) for a, b in product(below, above) if part[a].intersection(part[b]).area > _TINY]
 
 
 def _piece_key(piece: Piece):
@@ -587,6 +625,10 @@ class _Judge:
 
     def __init__(self, part: _Partition, machine: _Machine, design: _Design):
         self.part, self.machine, self.design = part, machine, design
+        self.holding: dict[str, list[Piece]] = defaultdict(list)
+        for piece in part.pieces:
+            for body in piece.bodies:
+                self.holding[body].append(piece)
 
     def problems(self) -> list[Problem]:
         found = []
@@ -603,7 +645,7 @@ class _Judge:
 
     # split body
     def _split(self, body: str) -> list[Problem]:
-        pieces = [p for p in self.part.pieces if body in p.bodies]
+        pieces = self.holding[body]
         if len(pieces) == 1:
             return []
         if not pieces:
@@ -667,9 +709,9 @@ class _Judge:
 
     # trapped surplus
     def _trapped(self, piece: Piece) -> list[Problem]:
-        above, below = self.part.stacked(piece)
-        holders = lambda idx: sorted({b for k in idx for b in self.part.pieces[k].bodies})
-        over, under = holders(above), holders(below)
+        pieces = self.part.pieces
+        over = sorted({b for k in self.part.above[piece.index] for b in pieces[k].bodies})
+        under = sorted({b for k in self.part.below[piece.index] for b in pieces[k].bodies})
         if not (over and under):
             return []
         x, y = piece.location
