@@ -293,7 +293,7 @@ class Stack:
         other = self._parts.get(name) or next((p for p in pending if p.name == name), None)
         if other is not None:
             fp = other.footprints[other.lo]
-            p = fp.representative_point()
+            p = _place(fp)
             raise PartError(
                 f"the name '{name}' is used twice: a part of that name is already on {_span(other)} at "
                 f"{fmt_point(p.x, p.y)}: give each part its own name"
@@ -304,7 +304,7 @@ class Stack:
         for sheet, fp in part.footprints.items():
             outside = fp.difference(area)
             if outside.area > TOUCH:
-                p = outside.representative_point()
+                p = _place(outside)
                 raise PartError(
                     f"part '{part.name}' lies outside the {self.width:g} x {self.height:g} mm work area in "
                     f"sheet {sheet} at {fmt_point(p.x, p.y)}: move it inside (0, 0)..({self.width:g}, {self.height:g})"
@@ -315,7 +315,7 @@ class Stack:
             for sheet in set(part.footprints) & set(other.footprints):
                 shared = part.footprints[sheet].intersection(other.footprints[sheet])
                 if shared.area > TOUCH:
-                    p = shared.representative_point()
+                    p = _place(shared)
                     raise OverlapError(
                         f"parts '{other.name}' and '{part.name}' overlap in sheet {sheet} at "
                         f"{fmt_point(p.x, p.y)} ({shared.area:.2f} mm^2): make them disjoint "
@@ -508,6 +508,12 @@ class Stack:
 
     def __repr__(self) -> str:
         return f"Stack(sheets={len(self.sheets)}, thickness={self.thicknesses}, size=({self.width:g}, {self.height:g}), parts={len(self._parts)})"
+
+
+def _place(geom):
+    """The point a message names for an area: its centroid, or a point inside it if that lies outside."""
+    c = geom.centroid
+    return c if geom.contains(c) else geom.representative_point()
 
 
 def _span(p: Part) -> str:
