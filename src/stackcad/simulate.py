@@ -184,18 +184,21 @@ def simulate(
     process: Process = DEFAULT_PROCESS,
 ) -> Outcome:
     """Run ``ops`` stage by stage over the sheets and judge the pieces that come out."""
-    stages = sorted(stages, key=lambda s: s.index) or [Stage(0, list(range(len(sheet_maps))))]
+    stages = sorted(stages, key=lambda s: s.index) or [Stage(0, [m.index for m in sheet_maps])]
     machine = _Machine(sheet_maps, process)
     design = _Design(sheet_maps, process.kerf)
-    problems: list[Problem] = []
     removed: list[tuple[int, str]] = []
     known = {s.index for s in stages}
-    problems += [_invalid(op, "its stage does not exist") for op in ops if op.stage not in known]
+    by_id = {op.id: op for op in ops}
+    problems = [
+        _invalid(op, "its stage does not exist", by_id)
+        for op in ops if op.stage not in known
+    ]
     for n, stage in enumerate(stages):
         for op in (op for op in ops if op.stage == stage.index):
             reason = machine.run(op, stage)
             if reason:
-                problems.append(_invalid(op, reason))
+                problems.append(_invalid(op, reason, by_id))
         if n < len(stages) - 1:
             part = _Partition(machine, design, stage.sheets)
             for piece in part.liftable():
@@ -238,20 +241,22 @@ class _Machine:
     """The stack while the laser runs: sever lines per sheet, fusions, lifted-out void."""
 
     def __init__(self, sheet_maps: list[SheetMap], process: Process):
-        self.maps = sheet_maps
+        self.maps = {m.index: m for m in sheet_maps}
         self.process = process
         self.severs: dict[int, list[tuple[int, LineString]]] = defaultdict(list)
         self.fusions: list[_Fusion] = []
         self.void: dict[int, list[Polygon]] = defaultdict(list)
         self.ran: dict[int, Op] = {}
+        self.reach: dict[int, range] = {}  # sheets each cut or weld went through
 
     def run(self, op: Op, stage: Stage) -> str | None:
         """Apply ``op`` in ``stage``; if it cannot run, return why instead."""
         reason = self._refusal(op, stage)
         if reason is None:
-            {"cut": self._cut, "weld": self._cut, "release": self._release, "heal": self._heal}[
-                op.kind
-            ](op, stage.top)
+            effect = {
+                "cut": self._cut, "weld": self._cut, "release": self._release, "heal": self._heal
+            }[op.kind]
+            effect(op, stage.top)
             self.ran[op.id] = op
         return reason
 
@@ -262,7 +267,8 @@ class _Machine:
 
     def _cut(self, op: Op, top: int) -> None:
         line = _path(op)
-        for sheet in range(op.sheet, top + 1):
+        self.reach[op.id] = range(op.sheet, top + 1)
+        for sheet in self.reach[op.id]:
             self.severs[sheet].append((op.id, line))
         low = op.sheet if op.kind == "cut" else op.sheet - 1
         if low < top:
@@ -272,12 +278,17 @@ class _Machine:
                 self.fusions.append(_Fusion(op, side, low, top, strip))
 
     def _release(self, op: Op, top: int) -> None:
-        # The release's own sever merges with the parent's kerf, so it adds no line; the
-        # sliver between them evaporates, and with it the parent's fusion on that side.
+        # Where the parent cut, the release's own sever merges with the parent's kerf, so
+        # it adds no line; the sliver between them evaporates, and with it the parent's
+        # fusion on that side. Sheets laid on after the parent's stage it really severs.
         if len(op.points) >= 2:
+            line = _path(op)
+            for sheet in range(op.sheet, top + 1):
+                if sheet not in self.reach[op.parent]:
+                    self.severs[sheet].append((op.id, line))
             # Mitred, so that at a corner the zone still reaches the parent's strip.
             reach = self.process.release_offset + 2 * FUSION_WIDTH
-            zone = _path(op).buffer(reach, cap_style="flat", join_style="mitre")
+            zone = line.buffer(reach, cap_style="flat", join_style="mitre")
         else:  # no path given: the release runs along the whole parent
             zone = box(-1e9, -1e9, 1e9, 1e9)
         for fusion in self.fusions:
@@ -371,23 +382,28 @@ class _Design:
         for m in sheet_maps:
             zones = [(_zone(r.polygon, kerf), r.label) for r in m.regions]
             zones = [(z, label) for z, label in zones if not z.is_empty]
-            self.zones[m.index] = (_prepared(np.array([z for z, _ in zones], dtype=object)), [l for _, l in zones])
-        self.bodies = sorted({r.label for m in sheet_maps for r in m.regions if r.label is not None})
+            shapes = _prepared(np.array([z for z, _ in zones], dtype=object))
+            self.zones[m.index] = (shapes, [label for _, label in zones])
+        self.bodies = sorted({r.label for m in sheet_maps for r in m.regions} - {None})
         self._trees: dict[int, STRtree] = {}
 
     def labels_of(self, sheet: int, cores: np.ndarray) -> list[frozenset]:
-        """The labels each cell (given by its core) holds: the zones it meets."""
+        """The labels each cell (given by its core) holds: the zones it meets.
+
+        A cell meeting several labels is rare and damning (it is stuck), so each of those
+        is confirmed by the area they share, in case a core only touches a zone.
+        """
         zones, labels = self.zones[sheet]
-        found = [set() for _ in cores]
+        found: list[dict] = [defaultdict(list) for _ in cores]
         if len(zones) and len(cores):
             ci, zi = STRtree(zones).query(cores)
             real = _intersect(cores[ci], zones[zi])
             for c, z in zip(ci[real], zi[real]):
-                found[c].add(labels[z])
-        return [frozenset(s) for s in found]
+                found[c][labels[z]].append(z)
+        return [frozenset(_confirmed(cores[c], held, zones)) for c, held in enumerate(found)]
 
     def region_labels_at(self, sheet: int, points: np.ndarray) -> list:
-        """The design label strictly inside a region at each point (``_NOWHERE`` on a boundary)."""
+        """The design label strictly inside a region at each point (_NOWHERE on a boundary)."""
         regions = self.maps[sheet].regions
         out: list = [_NOWHERE] * len(points)
         if len(points) and regions:
@@ -409,6 +425,14 @@ class _Design:
         if sheet not in self._trees:
             self._trees[sheet] = STRtree([r.polygon for r in self.maps[sheet].regions])
         return self._trees[sheet]
+
+
+def _confirmed(core: Polygon, held: dict, zones: np.ndarray):
+    """The labels of ``held`` (label -> zone indices) that share real area with ``core``."""
+    if len(held) < 2:
+        return held.keys()
+    area = {label: sum(core.intersection(zones[z]).area for z in zs) for label, zs in held.items()}
+    return [label for label in held if area[label] > _TINY]
 
 
 def _zone(poly: Polygon, kerf: float):
@@ -438,7 +462,7 @@ class _Partition:
         self.machine, self.design, self.sheets = machine, design, sorted(sheets)
         sheet_of, geoms = [], []
         for s in self.sheets:
-            cells = _sheet_cells(machine.maps[s], machine.severs[s], machine.void[s], machine.process)
+            cells = _sheet_cells(machine, s)
             sheet_of += [s] * len(cells)
             geoms += list(cells)
         self.sheet_of = np.array(sheet_of, dtype=int)
@@ -486,7 +510,8 @@ class _Partition:
             live = [(f, f.at(i)) for f in self.machine.fusions]
             live = [(f, strip) for f, strip in live if strip is not None]
             strips = _prepared(np.array([strip for _, strip in live], dtype=object))
-            below, above = _by_first(self.cells_under(strips, i)), _by_first(self.cells_under(strips, i + 1))
+            below = _by_first(self.cells_under(strips, i))
+            above = _by_first(self.cells_under(strips, i + 1))
             for k in below.keys() & above.keys():
                 pairs = _overlapping(strips[k], below[k], above[k], self.geoms)
                 links += [(a, b, live[k][0], i) for a, b in pairs]
@@ -497,10 +522,12 @@ class _Partition:
         n = len(self.geoms)
         a = np.array([link[0] for link in self.links], dtype=int)
         b = np.array([link[1] for link in self.links], dtype=int)
-        _, comp = connected_components(coo_matrix((np.ones(len(a)), (a, b)), shape=(n, n)), directed=False)
+        graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(n, n))
+        _, comp = connected_components(graph, directed=False)
         order = np.argsort(comp, kind="stable")
         members = np.split(order, np.flatnonzero(np.diff(comp[order])) + 1) if n else []
-        found = sorted(((self._piece(cells), cells) for cells in members), key=lambda pc: _piece_key(pc[0]))
+        found = [(self._piece(cells), cells) for cells in members]
+        found.sort(key=lambda pc: _piece_key(pc[0]))
         piece_of_cell = np.empty(n, dtype=int)
         for index, (piece, cells) in enumerate(found):
             piece.index = index
@@ -527,9 +554,11 @@ class _Partition:
             li, hi = li[wanted], hi[wanted]
             real = _intersect(self.cores[li], self.cores[hi])
             for a, b in zip(self.piece_of_cell[li[real]], self.piece_of_cell[hi[real]]):
-                if a != b:
-                    above.get(int(a), set()).add(int(b))
-                    below.get(int(b), set()).add(int(a))
+                a, b = int(a), int(b)
+                if a != b and a in above:
+                    above[a].add(b)
+                if a != b and b in below:
+                    below[b].add(a)
         return above, below
 
     def liftable(self) -> list[Piece]:
@@ -561,15 +590,16 @@ def _intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return shapely.intersects(np.where(swap, b, a), np.where(swap, a, b))
 
 
-def _sheet_cells(sheet_map: SheetMap, severs, void: list[Polygon], process: Process) -> np.ndarray:
-    """Material cells of one sheet: faces of its sever lines, less the void, less evaporated slivers."""
-    area = sheet_map.work_area
-    lines = shapely.intersection(np.array([line for _, line in severs], dtype=object), area)
-    noded = shapely.union_all(np.append(lines, area.boundary), grid_size=_GRID)
+def _sheet_cells(machine: _Machine, sheet: int) -> np.ndarray:
+    """Material cells of a sheet: faces of its sever lines, less void, less evaporated slivers."""
+    area = machine.maps[sheet].work_area
+    lines = np.array([line for _, line in machine.severs[sheet]], dtype=object)
+    lines = np.append(shapely.intersection(lines, area), area.boundary)
+    noded = shapely.union_all(lines, grid_size=_GRID)
     faces = shapely.get_parts(shapely.polygonize(_line_parts(noded)))
-    if void:
-        faces = _minus(faces, void)
-    keep = [not _evaporated(f, process.release_offset) for f in faces]
+    if machine.void[sheet]:
+        faces = _minus(faces, machine.void[sheet])
+    keep = [not _evaporated(f, machine.process.release_offset) for f in faces]
     return faces[np.array(keep, dtype=bool)] if len(faces) else faces
 
 
@@ -608,8 +638,11 @@ def _overlapping(strip: Polygon, below: list[int], above: list[int], geoms: np.n
     """Pairs of cells (lower, upper) whose parts inside ``strip`` overlap."""
     if len(below) == 1 and len(above) == 1:  # the common case: one cell each side
         return [(below[0], above[0])]
-    part = {c: strip.intersection(shapely.clip_by_rect(geoms[c], *strip.bounds)) for c in below + above}
-    return [(a, b) for a, b in product(below, above) if part[a].intersection(part[b]).area > _TINY]
+    box_ = strip.bounds
+    inside = {c: strip.intersection(shapely.clip_by_rect(geoms[c], *box_)) for c in below + above}
+    return [
+        (a, b) for a, b in product(below, above) if inside[a].intersection(inside[b]).area > _TINY
+    ]
 
 
 def _piece_key(piece: Piece):
@@ -629,6 +662,11 @@ class _Judge:
         for piece in part.pieces:
             for body in piece.bodies:
                 self.holding[body].append(piece)
+        self.culprit: dict[int, tuple] = {}  # piece -> first link joining two labels in it
+        for link in part.links:
+            a, b = link[0], link[1]
+            if part.labels[a] != part.labels[b]:
+                self.culprit.setdefault(int(part.piece_of_cell[a]), link)
 
     def problems(self) -> list[Problem]:
         found = []
@@ -669,10 +707,13 @@ class _Judge:
         ]
 
     def _body_cells(self, piece: Piece, body: str) -> list[tuple[int, Polygon]]:
-        return [(int(self.part.sheet_of[c]), self.part.geoms[c]) for c in self.part.cells_of(piece) if body in self.part.labels[c]]
+        part = self.part
+        cells = [c for c in part.cells_of(piece) if body in part.labels[c]]
+        return [(int(part.sheet_of[c]), part.geoms[c]) for c in cells]
 
     def _design_region(self, body: str) -> tuple[int, Polygon]:
-        found = [(m.index, r.polygon) for m in self.machine.maps for r in m.regions if r.label == body]
+        maps = self.machine.maps.values()
+        found = [(m.index, r.polygon) for m in maps for r in m.regions if r.label == body]
         return max(found, key=lambda f: f[1].area)
 
     # stuck
@@ -684,27 +725,29 @@ class _Judge:
         )
 
     def _stuck_cause(self, piece: Piece) -> tuple[int, tuple[float, float], str]:
-        """Where two labels first meet in the piece: a cell holding both, or a strip joining them."""
+        """Where two labels meet in the piece: a cell holding both, or a strip joining them."""
         part = self.part
         for c in part.cells_of(piece):
             if len(part.labels[c]) > 1:
                 return self._shared_cell(int(c))
-        for a, b, fusion, interface in part.links:
-            if part.piece_of_cell[a] == piece.index and part.labels[a] != part.labels[b]:
-                return _fused_here(part, a, b, fusion, interface)
+        if piece.index in self.culprit:
+            return _fused_here(part, *self.culprit[piece.index])
         x, y = piece.location
         return piece.sheets[0], (x, y), f"in {_sheets_text(piece.sheets)} near {fmt_point(x, y)}"
 
     def _shared_cell(self, c: int) -> tuple[int, tuple[float, float], str]:
+        """(sheet, place, sentence) for a cell holding two labels: halfway between their zones."""
         part, sheet = self.part, int(self.part.sheet_of[c])
-        first, second = sorted(part.labels[c], key=lambda l: (l is None, l or ""))[:2]
+        first, second = sorted(part.labels[c], key=_label_order)[:2]
         zones, labels = self.design.zones[sheet]
-        cell = part.geoms[c]
-        near = [cell.intersection(shapely.union_all(zones[[k for k, l in enumerate(labels) if l == lab]])) for lab in (first, second)]
-        gap = shapely.shortest_line(near[0], near[1])
-        p = gap.interpolate(0.5, normalized=True)
+        held = [
+            part.geoms[c].intersection(shapely.union_all(zones[[l == label for l in labels]]))
+            for label in (first, second)
+        ]
+        p = shapely.shortest_line(*held).interpolate(0.5, normalized=True)
         return sheet, (p.x, p.y), (
-            f"nothing severs {_name(first)} from {_name(second)} in sheet {sheet} near {fmt_point(p.x, p.y)}"
+            f"nothing severs {_name(first)} from {_name(second)} in sheet {sheet} "
+            f"near {fmt_point(p.x, p.y)}"
         )
 
     # trapped surplus
@@ -733,7 +776,7 @@ class _Judge:
             hit = self._sever_through_body(sheet, line)
             if hit is None:
                 continue
-            g = found.setdefault(op_id, {"bodies": set(), "length": 0.0, "at": hit[2], "splits": False})
+            g = found.setdefault(op_id, dict(bodies=set(), length=0.0, at=hit[2], splits=False))
             g["bodies"] |= hit[0]
             g["length"] += hit[1]
             g["splits"] |= hit[3]
@@ -744,7 +787,8 @@ class _Judge:
 
         Both sides are sampled about a kerf away from the line, every _STATION along it.
         """
-        mids, left, right, step = _flanks(self.design.body_bits(sheet, line), self.machine.process.kerf)
+        bits = self.design.body_bits(sheet, line)
+        mids, left, right, step = _flanks(bits, self.machine.process.kerf)
         if not len(mids):
             return None
         on_left = self.design.region_labels_at(sheet, left)
@@ -789,7 +833,7 @@ def _separation(main: list[tuple[int, Polygon]], other: list[tuple[int, Polygon]
                 )
     s, b = other[0]
     p = b.representative_point()
-    return s, (p.x, p.y), f"the piece in sheet {s} near {fmt_point(p.x, p.y)} is separate from the rest"
+    return s, (p.x, p.y), f"its part in sheet {s} near {fmt_point(p.x, p.y)} is on its own"
 
 
 def _fused_here(part: _Partition, a: int, b: int, fusion: _Fusion, interface: int):
@@ -797,7 +841,11 @@ def _fused_here(part: _Partition, a: int, b: int, fusion: _Fusion, interface: in
     strip = fusion.at(interface)
     p = strip.intersection(part.geoms[a]).intersection(part.geoms[b]).representative_point()
     op = fusion.op
-    what = lambda c: " and ".join(_name(l) for l in sorted(part.labels[c], key=lambda l: (l is None, l or ""))) or "an offcut"
+
+    def what(c: int) -> str:
+        names = [_name(label) for label in sorted(part.labels[c], key=_label_order)]
+        return " and ".join(names) or "an offcut"
+
     return interface, (p.x, p.y), (
         f"{op.kind} {op.id} welds {what(a)} in sheet {interface} to {what(b)} in sheet "
         f"{interface + 1} near {fmt_point(p.x, p.y)} on its {fusion.side} side; release that side"
@@ -868,8 +916,8 @@ def _side_of(line: LineString, p: Point) -> str | None:
 
 
 def _flanks(bits: list[LineString], offset: float):
-    """Sample stations along ``bits``: (midpoints, points ``offset`` to the left and to the
-    right, length each station stands for)."""
+    """Stations every _STATION along ``bits``: (midpoints, the points ``offset`` to their
+    left and right, the length each station stands for)."""
     mids, left, right, step = [], [], [], []
     for bit in bits:
         if bit.length < offset:  # a corner clipped, or a crossing: no sever along a body
@@ -902,6 +950,10 @@ def _line_parts(geom) -> np.ndarray:
     return np.array(lines, dtype=object)
 
 
+def _label_order(label: str | None):
+    return (label is None, label or "")
+
+
 def _name(label: str | None) -> str:
     return "surplus" if label is None else f"body {label!r}"
 
@@ -919,9 +971,11 @@ def _sheets_text(sheets) -> str:
     return "sheets " + ", ".join(map(str, sheets))
 
 
-def _invalid(op: Op, reason: str) -> Problem:
-    x, y = op.points[0] if op.points else (0.0, 0.0)
+def _invalid(op: Op, reason: str, ops: dict[int, Op]) -> Problem:
+    path = op.points or (ops[op.parent].points if op.parent in ops else [])
+    where = tuple(path[0]) if path else None
+    near = f" near {fmt_point(*where)}" if where else ""
     return Problem(
-        INVALID_OP, "error", (), op.sheet, (x, y),
-        f"{op.kind} {op.id} in sheet {op.sheet} near {fmt_point(x, y)} cannot run: {reason}",
+        INVALID_OP, "error", (), op.sheet, where,
+        f"{op.kind} {op.id} in sheet {op.sheet}{near} cannot run: {reason}",
     )
