@@ -184,8 +184,11 @@ def _passes(op: Op, stage: Stage, job: "Job") -> list[tuple[_Setting, Toolpath]]
     missing = [s for s in sheets if s not in stage.sheets]
     if op.kind not in ("cut", "weld", "release", "heal"):
         raise PlanError(f"op {op.id}: unknown kind {op.kind!r}")
-    if missing or op.sheet < 0:
-        raise PlanError(f"op {op.id} ({op.kind} at sheet {op.sheet}) reaches sheets {missing} that stage {stage.index} does not hold")
+    if op.sheet not in stage.sheets or missing:
+        raise PlanError(
+            f"op {op.id} ({op.kind} at sheet {op.sheet}) reaches sheets that stage {stage.index} does not hold "
+            f"(it holds {stage.sheets})"
+        )
     path = Toolpath(op.id, tuple(op.points), op.closed)
     if op.kind == "weld":
         if op.sheet - 1 not in stage.sheets:

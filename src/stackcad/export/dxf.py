@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import io
 import re
+from contextlib import contextmanager
 from functools import lru_cache
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Iterator
 
 from .arcs import Arc, segments
 
@@ -22,11 +23,20 @@ if TYPE_CHECKING:
     from ..profiles import Machine
 
 VERSION = "R2010"
+PLACES = 6
+"""Decimals written for coordinates and bulges."""
 _NOT_IN_LAYER_NAMES = re.compile(r'[<>/\\":;?*|=`]')
 
 
 def render(job: "Job", pen_set: "PenSet", machine: "Machine") -> bytes:
     """The DXF of one pen set."""
+    stream = io.StringIO()
+    with _reproducible():
+        _document(job, pen_set).write(stream)
+    return stream.getvalue().encode("utf-8")
+
+
+def _document(job: "Job", pen_set: "PenSet"):
     import ezdxf  # ~0.3 s to import: only when a DXF is written
     from ezdxf import units
     from ezdxf.colors import rgb2int
@@ -42,32 +52,44 @@ def render(job: "Job", pen_set: "PenSet", machine: "Machine") -> bytes:
     doc.header["$EXTMIN"], doc.header["$EXTMAX"] = extmin, extmax
     msp.reset_limits((0.0, 0.0), (job.width, job.height))
     for pen in pen_set.pens:
-        rgb = _rgb(pen.color)
-        attribs = {"layer": layer_name(pen.name), "color": aci(pen.color), "true_color": rgb2int(rgb)}
+        attribs = {"layer": layer_name(pen.name), "color": aci(pen.color), "true_color": rgb2int(_rgb(pen.color))}
         doc.layers.add(attribs["layer"], color=attribs["color"], true_color=attribs["true_color"])
         for _ in range(pen.passes):
             for path in pen.paths:
                 msp.add_lwpolyline(vertices(path), format="xyb", close=path.closed, dxfattribs=attribs)
-    stream = io.StringIO()
-    # Fixed dates and GUIDs: ezdxf otherwise stamps every file with the time of writing.
+    return doc
+
+
+@contextmanager
+def _reproducible() -> Iterator[None]:
+    """Fixed dates and GUIDs: ezdxf otherwise stamps the time into a document when it creates
+    it and again when it writes it. The switch is global to ezdxf, so it is restored after."""
+    import ezdxf
+
     previous = ezdxf.options.write_fixed_meta_data_for_testing
     ezdxf.options.write_fixed_meta_data_for_testing = True
     try:
-        doc.write(stream)
+        yield
     finally:
         ezdxf.options.write_fixed_meta_data_for_testing = previous
-    return stream.getvalue().encode("utf-8")
 
 
 def vertices(path: "Toolpath") -> list[tuple[float, float, float]]:
-    """LWPOLYLINE (x, y, bulge) vertices; a bulge describes the segment leaving its vertex."""
-    out: list[tuple[float, float, float]] = []
+    """LWPOLYLINE (x, y, bulge) vertices; a bulge describes the segment leaving its vertex.
+
+    Rounded to 1e-6 (job.json's precision) because ezdxf writes floats in full: unrounded,
+    a job read back from job.json would differ in the last digits.
+    """
+    out: list[tuple[float, float]] = []
+    bulges: list[float] = []
     for seg in segments(path.points, path.closed):
-        pieces = seg.quarters() if isinstance(seg, Arc) else [seg]
-        out += [(p.start[0], p.start[1], p.bulge if isinstance(p, Arc) else 0.0) for p in pieces]
+        for piece in seg.quarters() if isinstance(seg, Arc) else [seg]:
+            out.append(piece.start)
+            bulges.append(piece.bulge if isinstance(piece, Arc) else 0.0)
     if not path.closed:
-        out.append((path.points[-1][0], path.points[-1][1], 0.0))
-    return out
+        out.append(path.points[-1])
+        bulges.append(0.0)
+    return [(round(x, PLACES), round(y, PLACES), round(b, PLACES) + 0.0) for (x, y), b in zip(out, bulges)]
 
 
 def layer_name(name: str) -> str:
