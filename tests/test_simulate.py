@@ -355,3 +355,45 @@ def test_release_on_the_wrong_side_of_its_parent_is_invalid():
 def test_problem_is_printable():
     p = Problem("stuck", "error", ("a",), 0, (1.0, 2.0), "body 'a' ...")
     assert str(p) == "error: body 'a' ..."
+
+
+def test_release_in_a_later_stage_severs_the_sheets_laid_on_since():
+    # The cut of stage 0 never went through sheet 1; its release, run in stage 1, does.
+    maps = [sheet(0, ("a", BASE)), sheet(1, ("lid", box(2, 2, 18, 18)))]
+    ops = Ops()
+    cut = ops.cut(0, rect(5, 5, 15, 15))
+    ops.cut(1, rect(2, 2, 18, 18), stage=1)
+    ops.release(cut, "right", 1, stage=1)
+    out = run(maps, ops, [Stage(0, [0]), Stage(1, [0, 1])])
+    (sever,) = [p for p in out.problems if p.kind == "unwanted sever"]
+    assert "release 2 severs body 'lid' in sheet 1" in sever.message
+
+
+def test_body_too_thin_to_survive_does_not_come_out():
+    ops = Ops()
+    ops.cut(0, rect(5, 5, 5.1, 15, grow=0))
+    out = run([sheet(0, ("wire", box(5, 5, 5.1, 15)))], ops)
+    (p,) = out.errors
+    assert p.kind == "split body" and "body 'wire' does not come out" in p.message
+    assert out.pieces_of("wire") == []
+
+
+def test_summary_lists_pieces_removals_and_problems():
+    ops = Ops()
+    outline = ops.cut(0, rect(4, 4, 16, 16))
+    ops.release(outline, "right", 1)
+    ops.cut(1, rect(8, 8, 12, 12, grow=-0.1))
+    ops.cut(2, rect(4, 4, 16, 16), stage=1)  # a cut in the top sheet welds nothing: lid loose
+    out = run(cavity_maps(), ops, [Stage(0, [0, 1]), Stage(1, [0, 1, 2])])
+    text = out.summary().splitlines()
+    assert text[0] == "FAILS: 1 error(s)"
+    assert "piece 0: body 'box' in sheets 0-1" in text[1] and "piece 1: body 'box' in sheet 2" in text[2]
+    assert sum(line.startswith("  removed after stage 0: surplus") for line in text) == 3
+    assert text[-1].startswith("  error (split body): body 'box' falls into 2 pieces: sheets 1 and 2")
+
+
+def test_long_lists_of_bodies_are_cut_short():
+    bodies = [(f"b{k}", box(1 + 3 * k, 5, 3 + 3 * k, 15)) for k in range(5)]
+    out = run([sheet(0, *bodies)], Ops())
+    (p,) = out.errors
+    assert p.kind == "stuck" and "body 'b0', body 'b1', body 'b2' and 3 more" in p.message

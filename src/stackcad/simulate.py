@@ -718,7 +718,7 @@ class _Judge:
 
     # stuck
     def _stuck(self, piece: Piece) -> Problem:
-        what = " and ".join(_name(label) for label in piece.labels)
+        what = _names(piece.labels)
         sheet, where, how = self._stuck_cause(piece)
         return Problem(
             STUCK, "error", piece.bodies, sheet, where, f"{what} come out stuck together: {how}"
@@ -843,8 +843,7 @@ def _fused_here(part: _Partition, a: int, b: int, fusion: _Fusion, interface: in
     op = fusion.op
 
     def what(c: int) -> str:
-        names = [_name(label) for label in sorted(part.labels[c], key=_label_order)]
-        return " and ".join(names) or "an offcut"
+        return _names(sorted(part.labels[c], key=_label_order)) or "an offcut"
 
     return interface, (p.x, p.y), (
         f"{op.kind} {op.id} welds {what(a)} in sheet {interface} to {what(b)} in sheet "
@@ -958,8 +957,12 @@ def _name(label: str | None) -> str:
     return "surplus" if label is None else f"body {label!r}"
 
 
-def _names(bodies) -> str:
-    return ", ".join(f"body {b!r}" for b in bodies)
+def _names(labels, most: int = 3) -> str:
+    """"body 'a' and surplus", "body 'a', body 'b', body 'c' and 4 more"."""
+    names = [_name(label) for label in labels]
+    if len(names) > most:
+        names = names[:most] + [f"{len(names) - most} more"]
+    return ", ".join(names[:-1]) + " and " + names[-1] if len(names) > 1 else "".join(names)
 
 
 def _sheets_text(sheets) -> str:
