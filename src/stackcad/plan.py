@@ -26,6 +26,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Iterable
 
+import numpy as np
 import shapely
 from shapely import STRtree
 from shapely.geometry import LineString, Point, Polygon
@@ -48,6 +49,8 @@ class _Void:
 VOID = _Void()
 SAMPLE = 0.02
 """Distance (mm) either side of a segment at which its labels are read."""
+NEAR = 0.1
+"""Reach (mm) of a fusion's melt strip beside its path, as the planner counts it."""
 MIN_WELD_AREA = 0.5
 """Overlaps smaller than this (mm^2) are not welded."""
 
@@ -60,6 +63,8 @@ class Segment:
     left: tuple  # label per sheet (index = sheet), left of the line's direction
     right: tuple
     weld_at: int | None = None  # upper sheet of an interior weld laid along it
+    near_left: tuple = ()  # per sheet: every label within a fusion's reach on the left
+    near_right: tuple = ()
     # decisions
     kind: str = "cut"
     k: int = 0
@@ -70,6 +75,9 @@ class Segment:
 
     def side(self, name: str) -> tuple:
         return self.left if name == "left" else self.right
+
+    def near(self, name: str) -> tuple:
+        return self.near_left if name == "left" else self.near_right
 
 
 @dataclass
@@ -99,6 +107,7 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options):
     process, material_name, machine_name, extras = _settings(material, machine, stack.process)
     maps = stack.sheet_maps()
     bodies = {b.name: list(b.parts) for b in stack.bodies}
+    check_connected(maps, bodies, process)
     ops, stage_list, warnings = plan(maps, process, stages=stages, **options)
     job = Job(
         name=stack.name,
@@ -114,6 +123,36 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options):
     )
     job.warnings = warnings
     return job
+
+
+def check_connected(maps: list[SheetMap], bodies: dict[str, list[str]], process: Process) -> None:
+    """Refuse a body whose material falls apart in the design: no weld can join it."""
+    for body, parts in bodies.items():
+        cells = [(m.index, p) for m in maps for p in polygons(m.geometry(body))]
+        if len(cells) < 2:
+            continue
+        parent = list(range(len(cells)))
+
+        def find(i):
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        for i, (si, pi) in enumerate(cells):
+            for j, (sj, pj) in enumerate(cells[:i]):
+                if abs(si - sj) == 1 and pi.intersection(pj).area >= MIN_WELD_AREA:
+                    parent[find(i)] = find(j)
+        groups = {find(i) for i in range(len(cells))}
+        if len(groups) > 1:
+            main = find(0)
+            sheet, poly = next(c for i, c in enumerate(cells) if find(i) != main)
+            p = poly.representative_point()
+            raise PlanError(
+                f"body '{body}' (parts {', '.join(parts)}) cannot come out as one piece: its material in "
+                f"sheet {sheet} at {fmt_point(p.x, p.y)} does not overlap the rest in the sheet above or "
+                f"below; move the parts so they overlap, or loosen them"
+            )
 
 
 def _settings(material, machine, default: Process):
@@ -308,7 +347,43 @@ class _StagePlanner:
             if not seg.required and weld_at is None:
                 continue  # a boundary of an old sheet only, or between surplus and void
             segments.append(_oriented(seg))
+        self._near(segments)
         return segments
+
+    def _near(self, segments: list[Segment]) -> None:
+        """Every label a fusion on each side of each segment can reach, per sheet.
+
+        One sample in the middle would miss a region that only comes near the segment
+        (a circle tangent to it, a corner at its end), and a weld fuses whatever its melt
+        strip touches.
+        """
+        if not segments:
+            return
+        strips = dict(zip(("left", "right"), _side_strips([s.line for s in segments], NEAR)))
+        found = {side: [[set() for _ in self.sheets] for _ in segments] for side in strips}
+        for sheet in self.sheets:
+            regions = self.maps[sheet].regions
+            tree = STRtree([r.polygon for r in regions])
+            for side, geoms in strips.items():
+                seg_idx, reg_idx = tree.query(geoms, predicate="intersects")
+                if len(seg_idx) == 0:
+                    continue
+                areas = shapely.area(shapely.intersection(geoms[seg_idx], [regions[j].polygon for j in reg_idx]))
+                for si, rj, area in zip(seg_idx, reg_idx, areas):
+                    if area > NEAR * 1e-3:
+                        found[side][si][sheet].add(regions[rj].label)
+        for i, seg in enumerate(segments):
+            for side in strips:
+                sets = []
+                for sheet in self.sheets:
+                    labs = found[side][i][sheet]
+                    if sheet < self.first_new:  # old sheets: removed surplus is void
+                        labs = {seg.side(side)[sheet]} if not labs or labs == {None} else labs
+                    sets.append(frozenset(labs) or frozenset({seg.side(side)[sheet]}))
+                if side == "left":
+                    seg.near_left = tuple(sets)
+                else:
+                    seg.near_right = tuple(sets)
 
     # -- decisions ----------------------------------------------------------------
     def decide(self, segments: list[Segment], convert: set[int]) -> None:
@@ -326,23 +401,21 @@ class _StagePlanner:
         return range(s.k - 1 if s.kind == "weld" else s.k, self.top)
 
     def lowest_unwanted(self, s: Segment, side: str) -> int | None:
-        labels = s.side(side)
+        """The lowest interface where this side's fusion joins two labels that must stay apart."""
+        near = s.near(side)
         for i in self.fused(s):
-            a, b = labels[i], labels[i + 1]
-            if a is VOID or b is VOID or (a is None and b is None):
-                continue
-            if a != b:
+            if _fusion(near[i], near[i + 1]) == "unwanted":
                 return i
         return None
 
     def surviving(self, s: Segment, side: str) -> list[tuple[str, int]]:
         """(body, interface) fusions that stay after this side's release."""
         u = self.lowest_unwanted(s, side)
-        labels = s.side(side)
+        near = s.near(side)
         return [
-            (labels[i], i)
+            (next(iter(near[i])), i)
             for i in self.fused(s)
-            if (u is None or i < u) and labels[i] is not None and labels[i] is not VOID and labels[i] == labels[i + 1]
+            if (u is None or i < u) and _fusion(near[i], near[i + 1]) == "wanted"
         ]
 
     # -- welds --------------------------------------------------------------------
@@ -386,13 +459,12 @@ class _StagePlanner:
                 continue
             mid, lp, rp = _samples(s.line)
             for side, p in (("left", lp), ("right", rp)):
-                labels = s.side(side)
-                i = s.k - 1
-                if labels[i] is None or labels[i] is VOID or labels[i] != labels[i + 1]:
+                near, i = s.near(side), s.k - 1
+                if _fusion(near[i], near[i + 1]) != "wanted":
                     continue
                 for j in tree.query(p, predicate="intersects"):
                     body, ii, _ = overlaps[index[int(j)]]
-                    if body == labels[i] and ii == i:
+                    if ii == i and near[i] == {body}:
                         out.add(idx)
         return out
 
@@ -415,65 +487,59 @@ class _StagePlanner:
             base_uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
             convert = self.conversions(segments, overlaps, base_uncovered)
             self.decide(segments, convert)
+        self.segments = segments
         return self.emit(segments)
 
     def emit(self, segments: list[Segment]) -> StagePlan:
-        """Merge segments into ops: parents, then releases, then heals."""
+        """Merge segments into ops: parents (deepest first, inner before outer), releases, heals."""
         groups: dict[tuple, list[Segment]] = {}
         for s in segments:
             key = (s.kind, s.k, _offset_sign(s), self.lowest_unwanted(s, "left"), self.lowest_unwanted(s, "right"))
             groups.setdefault(key, []).append(s)
-        parents: list[tuple[Op, tuple, LineString]] = []
-        heal_pieces: list[tuple[LineString, int]] = []  # (segment line, parent index)
-        hints, warnings = [], []
         nodes = _nodes(segments)
-        for key in sorted(groups, key=lambda k: (k[1], k[0] != "cut", str(k))):
-            kind, k, sign, _, _ = key
-            members = groups[key]
-            for path in _merge([m.line for m in members], nodes):
-                parents.append((None, key, path))
-                pi = len(parents) - 1
-                for m in members:
-                    if not path.buffer(1e-6).covers(m.line):
-                        continue
-                    for j in range(k, self.top + 1):
-                        a, b = m.left[j], m.right[j]
-                        if a == b and a is not None and a is not VOID and j not in m.required:
-                            if j == self.top:
-                                heal_pieces.append((m.line, pi))
-                            else:
-                                mid = m.line.interpolate(0.5, normalized=True)
-                                hints.append(
-                                    Hint(
-                                        j,
-                                        f"sheet {j} would need healing under sheet {self.top} at "
-                                        f"{fmt_point(mid.x, mid.y)} (body '{a}'): split the job into two "
-                                        f"stages or make sheet {j + 1} surplus there",
-                                    )
-                                )
-        # order parents: deepest first, then inner before outer
-        parents.sort(key=lambda t: (t[1][1], _enclosed_area(t[2]), t[2].bounds))
-        ops: list[Op] = []
+        paths = [(key, path) for key, members in groups.items() for path in _merge([m.line for m in members], nodes)]
+        paths.sort(key=lambda t: (t[0][1], _enclosed_area(t[1]), t[1].bounds, str(t[0])))
         half = self.process.kerf / 2
-        final_paths = []
-        for _, key, path in parents:
+        parents, laid_paths, releases, hints, heal_pieces = [], [], [], [], []
+        for key, path in paths:
             kind, k, sign, ul, ur = key
             laid = _offset_path(path, sign * half, nodes) if sign else path
-            final_paths.append(laid)
-            ops.append(self._op(kind, k, laid, note=_note(kind, k)))
-        releases = []
-        for (op, (_, key, _)) in zip(list(ops), parents):
-            kind, k, sign, ul, ur = key
-            for side, u in (("left", ul), ("right", ur)):
+            op = self._op(kind, k, laid, note=_note(kind, k))
+            parents.append(op)
+            laid_paths.append(laid)
+            members = [m for m in groups[key] if path.buffer(1e-6).covers(m.line)]
+            for m in members:
+                for j, body in self._severed_bodies(m):
+                    if j == self.top:
+                        heal_pieces.append((m.line, len(parents) - 1))
+                    else:
+                        mid = m.line.interpolate(0.5, normalized=True)
+                        hints.append(
+                            Hint(
+                                j,
+                                f"sheet {j} would need healing under sheet {self.top} at "
+                                f"{fmt_point(mid.x, mid.y)} (body '{body}'): split the job into two "
+                                f"stages or make sheet {j + 1} surplus there",
+                            )
+                        )
+        for op, (key, _) in zip(parents, paths):
+            for side, u in (("left", key[3]), ("right", key[4])):
                 if u is None:
                     continue
-                d = self.process.release_offset * (1 if side == "left" else -1)
-                rel = _offset(op, d)
-                if rel is None:
-                    continue
-                releases.append(self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release {side} of op {op.id}"))
-        heals = self._heals(ops, final_paths, heal_pieces)
-        return StagePlan(ops + releases + heals, hints, warnings)
+                rel = _offset(op, self.process.release_offset * (1 if side == "left" else -1))
+                if rel is not None:
+                    releases.append(
+                        self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release {side} of op {op.id}")
+                    )
+        heals = self._heals(parents, laid_paths, heal_pieces)
+        return StagePlan(parents + releases + heals, hints, [])
+
+    def _severed_bodies(self, m: Segment):
+        """(sheet, body) where the op on ``m`` severs one body through and through: a heal is owed."""
+        for j in range(m.k, self.top + 1):
+            a, b = m.left[j], m.right[j]
+            if a == b and a is not None and a is not VOID and j not in m.required:
+                yield j, a
 
     def _heals(self, parents: list[Op], paths: list[LineString], pieces) -> list[Op]:
         by_parent: dict[int, list[LineString]] = {}
@@ -529,6 +595,34 @@ class _StagePlanner:
 
 # ----------------------------------------------------------------------------------------
 # geometry helpers
+
+
+def _side_strips(lines: list[LineString], width: float):
+    """Strips of ``width`` left and right of each line (closed lines too, where GEOS's
+    single-sided buffer does not tell the sides apart)."""
+    left, right = [], []
+    for line in lines:
+        if _is_ring(line):
+            poly = Polygon(line.coords)
+            inner = poly.difference(poly.buffer(-width))
+            outer = poly.buffer(width).difference(poly)
+            ccw = shapely.is_ccw(line)
+            left.append(inner if ccw else outer)
+            right.append(outer if ccw else inner)
+        else:
+            left.append(line.buffer(width, single_sided=True, cap_style="flat"))
+            right.append(line.buffer(-width, single_sided=True, cap_style="flat"))
+    return np.array(left, dtype=object), np.array(right, dtype=object)
+
+
+def _fusion(lower: frozenset, upper: frozenset) -> str:
+    """'wanted' (one body on both sheets), 'harmless' (only surplus, or nothing) or 'unwanted'."""
+    lower, upper = lower - {VOID}, upper - {VOID}  # nothing joins what was taken out
+    if not lower or not upper or (lower | upper) <= {None}:
+        return "harmless"
+    if len(lower) == 1 and lower == upper:
+        return "wanted"
+    return "unwanted"
 
 
 def _samples(line: LineString) -> tuple[Point, Point, Point]:
@@ -609,10 +703,11 @@ def _is_ring(line: LineString) -> bool:
 
 
 def _offset_path(path: LineString, d: float, nodes: set) -> LineString:
-    """``path`` moved ``d`` to its left (negative: right), ends reconnected to their junctions.
+    """``path`` moved ``d`` to its left (negative: right).
 
-    Paths meeting at a junction are offset differently (or not at all); joining each end
-    back to the junction point keeps the cut linework closed, so no piece leaks through.
+    A closed path that passes no junction is offset as a ring. Any other path meets other
+    paths at its ends, offset differently or not at all; joining its ends back to their
+    original points keeps the cut linework closed, so no piece leaks through.
     """
     start, end = path.coords[0], path.coords[-1]
     if _is_ring(path) and (round(start[0], 6), round(start[1], 6)) not in nodes:
@@ -634,11 +729,9 @@ def _offset_path(path: LineString, d: float, nodes: set) -> LineString:
     # keep the original direction (GEOS keeps it for offset_curve in shapely 2)
     if Point(coords[0]).distance(Point(start)) > Point(coords[-1]).distance(Point(start)):
         coords.reverse()
-    if (round(start[0], 6), round(start[1], 6)) in nodes:
-        coords.insert(0, tuple(start))
-    if (round(end[0], 6), round(end[1], 6)) in nodes:
-        coords.append(tuple(end))
-    return LineString(coords)
+    # every open path ends where another path goes on (a junction, or a change of
+    # setting): both run back to the shared end point, so the kerf-offset linework stays closed
+    return LineString([tuple(start)] + coords + [tuple(end)])
 
 
 def _offset(op: Op, d: float) -> LineString | None:
