@@ -26,6 +26,8 @@ def test_default_machine_writes_svg_las_sets_and_the_folder_files(tmp_path):
         + [f"demo.stage1.set{k}.{ext}" for k in (1, 2) for ext in ("svg", "las", "dxf", "settings.csv")]
     )
     assert all(p.is_file() for p in written)
+    listed = (tmp_path / "out" / "README.txt").read_text().split("Files\n")[1].split("\n\n")[0]
+    assert sorted(line.split()[0] for line in listed.splitlines()) == names  # README lists what was written
 
 
 def test_readme_says_what_to_run_in_which_order(tmp_path):

@@ -169,22 +169,18 @@ class Job:
         return cls.from_dict(json.loads(text))
 
     # -- laser files (stackcad.pens, stackcad.export) ----------------------------
-    def pen_plan(self, machine=None, material=None):
-        """The pen sets of every stage on ``machine`` (profile or name; default: the job's)."""
-        from .export import _resolve
+    def pen_plan(self, machine=None, material=None) -> list:
+        """The PenSets of every stage on ``machine`` (profile, name or path; default: the job's)."""
         from .pens import pen_plan
-        from .profiles import load_machine, load_material
+        from .profiles import as_machine, as_material
 
-        return pen_plan(
-            self, _resolve(machine, self.machine, load_machine), _resolve(material, self.material, load_material)
-        )
+        return pen_plan(self, as_machine(machine, self.machine), as_material(material, self.material))
 
     def estimate(self, machine=None) -> float:
         """Estimated laser time in seconds over all stages and sets (see PenSet.seconds)."""
-        from .export import _resolve
-        from .profiles import load_machine
+        from .profiles import as_machine
 
-        machine = _resolve(machine, self.machine, load_machine)
+        machine = as_machine(machine, self.machine)
         return sum(s.seconds(machine) for s in self.pen_plan(machine))
 
     def save(self, directory: str | Path, formats=None, name: str | None = None, **profiles) -> list[Path]:

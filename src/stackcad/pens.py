@@ -171,9 +171,18 @@ def pen_plan(job: "Job", machine: "Machine", material: "Material") -> list[PenSe
         if not passes:
             continue
         order = _run_order(passes, ops, thickness, job.process.weld_depth)
-        groups = {s: [path for setting, path in passes if setting == s] for s in order}
-        pens = [(s, _pen_settings(s, thickness, job, material, machine), tuple(groups[s])) for s in order]
-        sets.extend(_split(stage, number, pens, machine))
+        chunks = _chunks(order, machine)
+        z_before = 0.0
+        for n, chunk in enumerate(chunks, start=1):
+            pens = tuple(
+                _pen(setting, slot, tuple(path for s, path in passes if s == setting), thickness, job, material, machine)
+                for slot, setting in enumerate(chunk)
+            )
+            z = 0.0 if machine.per_pen_z else chunk[0].z_offset
+            before = [f"Do not move the stack: run set {n} right after set {n - 1}."] if n > 1 else []
+            after = _table_steps(-z) if n == len(chunks) else []
+            sets.append(PenSet(stage, number, n, pens, z, tuple(before + _table_steps(z - z_before)), tuple(after)))
+            z_before = z
     return sets
 
 
@@ -262,8 +271,16 @@ def _depth(s: _Setting, thickness: dict[int, float], weld_depth: float) -> float
     return sum(thickness[i] for i in s.sheets) + partial
 
 
-def _pen_settings(s: _Setting, thickness: dict[int, float], job: "Job", material: "Material", machine: "Machine") -> dict:
-    """Power, speed, PPI, air and label of one setting."""
+def _pen(
+    s: _Setting,
+    slot: int,
+    paths: tuple[Toolpath, ...],
+    thickness: dict[int, float],
+    job: "Job",
+    material: "Material",
+    machine: "Machine",
+) -> Pen:
+    """The pen of one setting in pen slot ``slot``: speed from the speed model, the rest from the material."""
     top_first = [thickness[i] for i in reversed(s.sheets)]
     lo, hi = s.sheets[0], s.sheets[-1]
     span = f"sheet {lo}" if lo == hi else f"sheets {lo}-{hi}"
@@ -282,8 +299,9 @@ def _pen_settings(s: _Setting, thickness: dict[int, float], job: "Job", material
             f"pen '{label}' needs {speed:.1f} mm/s but machine {machine.name} moves at most "
             f"{machine.max_speed:g} mm/s: lower the speed in material {material.name} or raise max_speed"
         )
-    air_kind = "heal" if s.kind in _HEALS else s.kind
-    return dict(
+    return Pen(
+        index=slot,
+        color=machine.colors[slot],
         kind=s.kind,
         label=label,
         sheets=s.sheets,
@@ -292,33 +310,23 @@ def _pen_settings(s: _Setting, thickness: dict[int, float], job: "Job", material
         speed=speed,
         ppi=material.ppi,
         z_offset=s.z_offset,
-        air=material.air[air_kind],
+        air=material.air["heal" if s.kind in _HEALS else s.kind],
         passes=1,
+        paths=paths,
     )
 
 
-def _split(stage: Stage, stage_number: int, pens: list[tuple[_Setting, dict, tuple[Toolpath, ...]]], machine: "Machine") -> list[PenSet]:
-    """Consecutive sets of at most ``machine.pens`` pens, one Z per set without per-pen Z."""
-    chunks: list[list[tuple[_Setting, dict, tuple[Toolpath, ...]]]] = []
-    for item in pens:
+def _chunks(order: list[_Setting], machine: "Machine") -> list[list[_Setting]]:
+    """Consecutive runs of at most ``machine.pens`` settings; without per-pen Z, one Z per run."""
+    chunks: list[list[_Setting]] = []
+    for setting in order:
         current = chunks[-1] if chunks else None
-        z_changes = current is not None and not machine.per_pen_z and item[0].z_offset != current[0][0].z_offset
+        z_changes = current is not None and not machine.per_pen_z and setting.z_offset != current[0].z_offset
         if current is None or len(current) == machine.pens or z_changes:
-            chunks.append([item])
+            chunks.append([setting])
         else:
-            current.append(item)
-    sets, z_before = [], 0.0
-    for n, chunk in enumerate(chunks, start=1):
-        z = 0.0 if machine.per_pen_z else chunk[0][0].z_offset
-        before = [f"Do not move the stack: run set {n} right after set {n - 1}."] if n > 1 else []
-        before += _table_steps(z - z_before)
-        after = _table_steps(-z) if n == len(chunks) else []
-        built = tuple(
-            Pen(index=i, color=machine.colors[i], paths=paths, **settings) for i, (_, settings, paths) in enumerate(chunk)
-        )
-        sets.append(PenSet(stage, stage_number, n, built, z, tuple(before), tuple(after)))
-        z_before = z
-    return sets
+            current.append(setting)
+    return chunks
 
 
 def _table_steps(dz: float) -> list[str]:

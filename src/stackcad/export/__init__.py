@@ -14,11 +14,11 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 from types import ModuleType
-from typing import TYPE_CHECKING, Callable, Iterable, TypeVar
+from typing import TYPE_CHECKING, Iterable
 
 from ..errors import ProfileError
 from ..pens import PenSet, pen_plan
-from ..profiles import Machine, Material, load_machine, load_material
+from ..profiles import Machine, Material, as_machine, as_material
 from . import dxf, files, gcode, las, lightburn, readme, svg, table
 
 if TYPE_CHECKING:
@@ -56,8 +56,8 @@ def save(
         ProfileError: a format the machine does not take, or a job larger than its bed.
         PlanError: an op the pens cannot express (see stackcad.pens).
     """
-    machine = _resolve(machine, job.machine, load_machine)
-    material = _resolve(material, job.material, load_material)
+    machine = as_machine(machine, job.machine)
+    material = as_material(material, job.material)
     stem = files.safe_name(name or job.name)
     return files.commit(Path(directory), outputs(job, machine, material, formats, stem), stem)
 
@@ -82,27 +82,15 @@ def outputs(
             f"{machine.name} ({width:g} x {height:g} mm)"
         )
     sets = pen_plan(job, machine, material)
+    renderers = {**WRITERS, files.TABLE: table}
     out: dict[str, bytes] = {}
     for pen_set in sets:
-        base = files.stem(name, pen_set)
-        for fmt in chosen:
-            # Looked up at call time, so a writer can be replaced (or made to fail in a test).
-            out[f"{base}.{fmt}"] = WRITERS[fmt].render(job, pen_set, machine)
-        out[f"{base}.settings.csv"] = table.render(job, pen_set, machine)
+        for file_name, kind in files.set_files(name, pen_set, chosen).items():
+            # ``render`` is looked up at call time, so a writer can be replaced (or fail, in a test).
+            out[file_name] = renderers[kind].render(job, pen_set, machine)
     out["job.json"] = _with_pens(job, sets, machine).to_json().encode("utf-8")
-    listed = ["job.json", "README.txt", *[f for f in out if f != "job.json"]]
-    out["README.txt"] = readme.render(job, sets, machine, material, name, chosen, listed)
+    out["README.txt"] = readme.render(job, sets, machine, material, name, chosen)
     return out
-
-
-P = TypeVar("P", Machine, Material)
-
-
-def _resolve(given: P | str | None, fallback: str, load: Callable[[str], P]) -> P:
-    """A profile as given, or loaded by name (the job's own when not given)."""
-    if given is None or isinstance(given, str):
-        return load(given or fallback)
-    return given
 
 
 def _with_pens(job: "Job", sets: list[PenSet], machine: Machine) -> "Job":

@@ -20,6 +20,8 @@ if TYPE_CHECKING:
     from ..pens import PenSet
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+TABLE = "settings.csv"
+"""Kind (and file suffix) of the settings table written beside every set."""
 
 
 def safe_name(name: str) -> str:
@@ -30,6 +32,12 @@ def safe_name(name: str) -> str:
 def stem(name: str, pen_set: "PenSet") -> str:
     """``<name>.stage<s>.set<k>``: the files of one pen set share it."""
     return f"{name}.stage{pen_set.stage_number}.set{pen_set.number}"
+
+
+def set_files(name: str, pen_set: "PenSet", formats: list[str]) -> dict[str, str]:
+    """The files of one pen set, file name -> kind (a format, or ``TABLE``), in writing order."""
+    base = stem(name, pen_set)
+    return {f"{base}.{kind}": kind for kind in [*formats, TABLE]}
 
 
 def commit(directory: Path, outputs: dict[str, bytes], name: str) -> list[Path]:

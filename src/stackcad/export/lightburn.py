@@ -18,6 +18,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from typing import TYPE_CHECKING
 
+from ..errors import ProfileError
 from .arcs import Arc, segments
 from .units import num
 
@@ -35,7 +36,7 @@ LAYERS = 30
 def render(job: "Job", pen_set: "PenSet", machine: "Machine") -> bytes:
     """The ``.lbrn2`` project of one pen set."""
     if len(pen_set.pens) > LAYERS:
-        raise ValueError(f"a LightBurn project holds {LAYERS} layers, this set has {len(pen_set.pens)}")
+        raise ProfileError(f"machine {machine.name} offers {machine.pens} pens, but a LightBurn project holds {LAYERS}")
     root = ET.Element(
         "LightBurnProject",
         {"AppVersion": APP_VERSION, "FormatVersion": "1", "MaterialHeight": "0", "MirrorX": "False", "MirrorY": "False"},

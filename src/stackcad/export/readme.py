@@ -11,7 +11,7 @@ import textwrap
 from typing import TYPE_CHECKING
 
 from . import table
-from .files import stem
+from .files import TABLE, set_files, stem
 
 if TYPE_CHECKING:
     from ..job import Job
@@ -19,12 +19,14 @@ if TYPE_CHECKING:
     from ..profiles import Machine, Material
 
 DESCRIPTIONS = {
+    "job.json": "the job: stack, bodies, regions, stages, ops and pens (stackcad reads it back)",
+    "README.txt": "this file",
     "svg": "toolpaths, one layer per pen in run order (mm, hairlines)",
     "las": "ULS print-driver pen settings for the SVG of the same set",
     "lbrn2": "LightBurn project: layers in run order with their settings",
     "gcode": "G-code for GRBL (laser mode $32=1)",
     "dxf": "toolpaths, one layer per pen (no settings: see the settings table)",
-    "settings.csv": "the settings table of the set",
+    TABLE: "the settings table of the set",
 }
 HOW_TO_RUN = {
     "las": "ULS: load {stem}.las in the print driver's settings, then print {stem}.svg at 100 % scale.",
@@ -45,61 +47,56 @@ def render(
     material: "Material",
     name: str,
     formats: list[str],
-    files: list[str],
 ) -> bytes:
-    """README.txt for a folder holding ``files``, written for ``formats`` under the stem ``name``."""
+    """README.txt for the files of ``sets`` in ``formats`` under the stem ``name``."""
     out = [f"{job.name}: laser files written by stackcad", ""]
-    for kind, profile in (("material", material), ("machine", machine)):
-        out.append(f"{kind.capitalize()}: {profile.name} - {profile.description}")
+    for kind, profile in (("Material", material), ("Machine", machine)):
+        out.append(f"{kind}: {profile.name} - {profile.description}")
         if not profile.calibrated:
             out += _wrap(f"UNCALIBRATED: {profile.note}", "  ")
-    out += ["", "Files"]
-    width = max(len(f) for f in files)
-    for file_name in files:
-        out.append(f"  {file_name.ljust(width)}  {_describe(file_name)}")
-    out += ["", "Order of work"]
+    out += ["", "Files", *_listing(sets, name, formats), "", "Order of work"]
     for number, stage in enumerate(job.stages, start=1):
-        stage_sets = [s for s in sets if s.stage_number == number]
-        span = f"sheets {stage.sheets[0]}-{stage.sheets[-1]}" if len(stage.sheets) > 1 else f"sheet {stage.sheets[0]}"
-        out += ["", f"Stage {number} of {len(job.stages)} ({span})"]
-        if stage.instructions:
-            out += _wrap(f"Before: {stage.instructions}", "  ")
-        if stage.reason:
-            out += _wrap(f"Why a stage: {stage.reason}", "  ")
-        if not stage_sets:
-            out.append("  Nothing to run in this stage.")
-        for s in stage_sets:
-            minutes, seconds = divmod(round(s.seconds(machine)), 60)
-            out += ["", f"  Set {s.number} of {len(stage_sets)}: files {stem(name, s)}.*  (about {minutes} min {seconds:02d} s)"]
-            for step in s.before:
-                out += _wrap(step, "    ")
-            shown = [f for f in formats if not (f == "svg" and "las" in formats)]
-            for f in shown:
-                out += _wrap(HOW_TO_RUN[f].format(stem=stem(name, s)), "    ")
-            out += [table.text(job, s, machine, indent="    ")]
-            for step in s.after:
-                out += _wrap(step, "    ")
-    notes = [w for s in sets for w in table.warnings(s, machine)] + list(getattr(job, "warnings", []))
+        out += _stage(job, number, [s for s in sets if s.stage_number == number], machine, name, formats)
+    notes = [w for s in sets for w in table.warnings(s, machine)] + list(job.warnings)
     if notes:
-        out += ["", "Warnings"]
-        for note in notes:
-            out += _wrap(f"- {note}", "  ")
+        out += ["", "Warnings", *(line for note in notes for line in _wrap(f"- {note}", "  "))]
     if job.provenance:
-        out += ["", "Provenance"]
-        out += [f"  {key}: {job.provenance[key]}" for key in sorted(job.provenance)]
+        out += ["", "Provenance", *(f"  {key}: {job.provenance[key]}" for key in sorted(job.provenance))]
     return ("\n".join(out) + "\n").encode("utf-8")
 
 
-def _describe(file_name: str) -> str:
-    if file_name == "job.json":
-        return "the job: stack, bodies, regions, stages, ops and pens (stackcad reads it back)"
-    if file_name == "README.txt":
-        return "this file"
-    parts = file_name.split(".")
-    where = next((f"stage {p[5:]}" for p in parts if p.startswith("stage")), "")
-    which = next((f", set {p[3:]}" for p in parts if p.startswith("set") and p[3:].isdigit()), "")
-    kind = "settings.csv" if file_name.endswith(".settings.csv") else parts[-1]
-    return f"{where}{which}: {DESCRIPTIONS.get(kind, kind)}"
+def _listing(sets: list["PenSet"], name: str, formats: list[str]) -> list[str]:
+    """One line per file of the folder: its name and what it is."""
+    entries = [("job.json", DESCRIPTIONS["job.json"]), ("README.txt", DESCRIPTIONS["README.txt"])]
+    for s in sets:
+        where = f"stage {s.stage_number}, set {s.number}: "
+        entries += [(f, where + DESCRIPTIONS[kind]) for f, kind in set_files(name, s, formats).items()]
+    width = max(len(f) for f, _ in entries)
+    return [f"  {f.ljust(width)}  {what}" for f, what in entries]
+
+
+def _stage(job: "Job", number: int, sets: list["PenSet"], machine: "Machine", name: str, formats: list[str]) -> list[str]:
+    """A stage's instructions, then each set: manual steps, how to load it, its settings."""
+    stage = job.stages[number - 1]
+    span = f"sheets {stage.sheets[0]}-{stage.sheets[-1]}" if len(stage.sheets) > 1 else f"sheet {stage.sheets[0]}"
+    out = ["", f"Stage {number} of {len(job.stages)} ({span})"]
+    if stage.instructions:
+        out += _wrap(f"Before: {stage.instructions}", "  ")
+    if stage.reason:
+        out += _wrap(f"Why a stage: {stage.reason}", "  ")
+    if not sets:
+        out.append("  Nothing to run in this stage.")
+    # The .las line already says to print the SVG of its set.
+    how = [HOW_TO_RUN[f] for f in formats if not (f == "svg" and "las" in formats)]
+    for s in sets:
+        minutes, seconds = divmod(round(s.seconds(machine)), 60)
+        out += ["", f"  Set {s.number} of {len(sets)}: files {stem(name, s)}.*  (about {minutes} min {seconds:02d} s)"]
+        for line in [*s.before, *(h.format(stem=stem(name, s)) for h in how)]:
+            out += _wrap(line, "    ")
+        out.append(table.text(job, s, machine, indent="    "))
+        for line in s.after:
+            out += _wrap(line, "    ")
+    return out
 
 
 def _wrap(text: str, indent: str) -> list[str]:

@@ -28,6 +28,8 @@ __all__ = [
     "LasDialect",
     "Machine",
     "Material",
+    "as_machine",
+    "as_material",
     "load_machine",
     "load_material",
     "machines",
@@ -68,6 +70,16 @@ def load_machine(name_or_path: str | Path = DEFAULT_MACHINE) -> Machine:
             file (the message names the file and the key).
     """
     return _load("machines", name_or_path, DEFAULT_MACHINE, Machine.from_table)
+
+
+def as_material(profile: Material | str | Path | None, default: str = DEFAULT_MATERIAL) -> Material:
+    """``profile`` itself, or loaded by name or path (``default`` when None)."""
+    return profile if isinstance(profile, Material) else load_material(profile or default)
+
+
+def as_machine(profile: Machine | str | Path | None, default: str = DEFAULT_MACHINE) -> Machine:
+    """``profile`` itself, or loaded by name or path (``default`` when None)."""
+    return profile if isinstance(profile, Machine) else load_machine(profile or default)
 
 
 def _names(kind: str) -> list[str]:
