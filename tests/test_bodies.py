@@ -244,3 +244,17 @@ def test_kernel_solids_drop_colour():
     comp = Compound(children=[red])
     assert comp.children[0].color is not None
     assert all(s.color is None for s in comp.solids())
+
+
+def test_colour_rule_on_a_moved_assembly(stack):
+    # build123d keeps children relative to their parent: Pos(...) * assembly moves only the root
+    inner = Compound(children=[coloured(10, 10, 1.5, "red"), coloured(10, 20, 1.5, "green")])
+    outer = Compound(children=[Pos(0, 20, 3) * inner, coloured(20, 10, 1.5, "red")])
+    stack.add(Pos(30, 0, 0) * outer, name="asm", bodies_by="color")
+    spans = [(p.name, p.lo, p.footprints[p.lo].bounds) for p in stack.parts]
+    assert spans == [
+        ("asm.0", 1, (35, 25, 45, 35)),  # red, moved by (0, 20, 3) then (30, 0, 0)
+        ("asm.1", 1, (35, 35, 45, 45)),  # green
+        ("asm.2", 0, (45, 5, 55, 15)),  # red
+    ]
+    assert groups(stack) == [("asm.0", "asm.2"), ("asm.1",)]

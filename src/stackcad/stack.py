@@ -245,7 +245,7 @@ class Stack:
         # every child is checked before any is registered: a failed add leaves the stack unchanged
         pending: list[Part] = []
         colours: dict[str, tuple | None] = {}
-        for i, (child, colour) in enumerate(_coloured_solids(shape)):
+        for i, (child, colour) in enumerate(_coloured_solids(shape, base)):
             part = self._prepare(child, f"{base}.{i}", pending)
             pending.append(part)
             colours[part.name] = _colour_key(colour)
@@ -524,13 +524,16 @@ def _span_of(lo: int, hi: int) -> str:
     return f"sheet {lo}" if lo == hi else f"sheets {lo}-{hi}"
 
 
-def _coloured_solids(shape) -> list[tuple[object, object]]:
-    """(solid, colour) for each solid of ``shape``, in order.
+def _coloured_solids(shape, name: str) -> list[tuple[object, object]]:
+    """(solid, colour) for each solid of ``shape``, in order, placed where ``shape`` puts it.
 
     ``Compound.solids()`` returns fresh wrappers without ``color``, so the colours are read
-    from the ``children`` tree: a solid takes its nearest coloured ancestor's colour.
+    from the ``children`` tree: a solid takes its nearest coloured ancestor's colour. The
+    children keep their coordinates relative to their parent (``Pos(...) * assembly`` moves
+    only the root), so the geometry comes from ``shape.solids()``, whose depth-first order
+    is the children's.
     """
-    out: list[tuple[object, object]] = []
+    colours: list[tuple[float, object]] = []  # (volume, colour) per leaf solid, depth first
 
     def walk(node, inherited) -> None:
         colour = getattr(node, "color", None) or inherited
@@ -539,10 +542,19 @@ def _coloured_solids(shape) -> list[tuple[object, object]]:
             for kid in kids:
                 walk(kid, colour)
         else:
-            out.extend((solid, colour) for solid in node.solids())
+            colours.extend((solid.volume, colour) for solid in node.solids())
 
     walk(shape, None)
-    return out
+    solids = list(shape.solids())
+    if len(solids) != len(colours) or any(
+        abs(s.volume - v) > 1e-6 * max(1.0, v) for s, (v, _) in zip(solids, colours)
+    ):
+        raise BodyError(
+            f"part '{name}': cannot tell which solid has which colour "
+            f"({len(solids)} solids, {len(colours)} in the children tree): build the compound with "
+            f"Compound(children=[...]) and colour each child"
+        )
+    return [(s, c) for s, (_, c) in zip(solids, colours)]
 
 
 def _colour_key(colour) -> tuple | None:
