@@ -139,7 +139,8 @@ def test_malformed_machine_names_file_and_key(tmp_path):
 
     text = (resources.files("stackcad.profiles") / "machines" / "grbl-z.toml").read_text()
     for old, new, key in [("count = 30", "count = 31", "pens.colors"), ('laser_on = "M4"', 'laser_on = "M5"', "gcode.laser_on"),
-                          ('formats = ["gcode"', 'formats = ["pdf"', "formats"), ("\nz_sign = -1", "\nz_sign = 2", "pens.z_sign")]:
+                          ('formats = ["gcode"', 'formats = ["pdf"', "formats"), ("\nz_sign = -1", "\nz_sign = 2", "pens.z_sign"),
+                          ('formats = ["gcode"', 'formats = ["las", "gcode"', "pens.count")]:
         path = tmp_path / "m.toml"
         path.write_text(text.replace(old, new, 1))
         with pytest.raises(ProfileError) as err:

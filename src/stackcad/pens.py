@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING
 from shapely.geometry import LinearRing, LineString
 
 from .errors import PlanError, ProfileError
-from .ops import Op, Stage
+from .ops import KINDS, Op, Stage
 
 if TYPE_CHECKING:
     from .job import Job
@@ -188,11 +188,11 @@ def pen_plan(job: "Job", machine: "Machine", material: "Material") -> list[PenSe
 
 def _passes(op: Op, stage: Stage, job: "Job") -> list[tuple[_Setting, Toolpath]]:
     """The setting and toolpath(s) of one op; a heal gives an offset cut and a defocused pass."""
+    if op.kind not in KINDS:
+        raise PlanError(f"op {op.id}: unknown kind {op.kind!r} (kinds: {', '.join(KINDS)})")
     top = stage.top
     sheets = tuple(range(op.sheet, top + 1))
     missing = [s for s in sheets if s not in stage.sheets]
-    if op.kind not in ("cut", "weld", "release", "heal"):
-        raise PlanError(f"op {op.id}: unknown kind {op.kind!r}")
     if op.sheet not in stage.sheets or missing:
         raise PlanError(
             f"op {op.id} ({op.kind} at sheet {op.sheet}) reaches sheets that stage {stage.index} does not hold "

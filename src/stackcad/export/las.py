@@ -18,6 +18,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..errors import ProfileError
+from ..profiles.machine import PEN_LIMITS
 from .units import mils, per_mille, speed_percent
 
 if TYPE_CHECKING:
@@ -25,7 +26,7 @@ if TYPE_CHECKING:
     from ..pens import Pen, PenSet
     from ..profiles import Machine
 
-SLOTS = 8
+SLOTS = PEN_LIMITS["las"]
 """Per-pen keys always hold eight values, pens 0..7."""
 VECTOR = 2
 """``PenMode`` of a vector (cutting) pen; 1 is raster."""

@@ -19,6 +19,7 @@ import xml.etree.ElementTree as ET
 from typing import TYPE_CHECKING
 
 from ..errors import ProfileError
+from ..profiles.machine import PEN_LIMITS
 from .arcs import Arc, segments
 from .units import num
 
@@ -29,7 +30,7 @@ if TYPE_CHECKING:
 
 APP_VERSION = "1.4.00"
 """Written into the project; LightBurn reads FormatVersion, not this."""
-LAYERS = 30
+LAYERS = PEN_LIMITS["lbrn2"]
 """Palette slots C00..C29."""
 
 

@@ -17,6 +17,8 @@ from ._reader import Table
 #: Every format stackcad writes, by its file extension.
 FORMATS: tuple[str, ...] = ("svg", "las", "lbrn2", "gcode", "dxf")
 SPEED_UNITS: tuple[str, ...] = ("percent", "mm/s", "mm/min")
+#: Most pens one file of a format can hold (FORMATS.md: ULS drivers 8, LightBurn C00..C29).
+PEN_LIMITS: dict[str, int] = {"las": 8, "lbrn2": 30}
 _COLOR = re.compile(r"#[0-9A-F]{6}")
 
 
@@ -102,6 +104,9 @@ class Machine:
             if f not in FORMATS:
                 raise top.error("formats", f"lists {f!r}; stackcad writes {', '.join(FORMATS)}")
         count = pens_t.integer("count", minimum=1)
+        for f in formats:
+            if count > PEN_LIMITS.get(f, count):
+                raise pens_t.error("count", f"is {count}, but a .{f} file holds at most {PEN_LIMITS[f]} pens")
         colors = pens_t.strings("colors")
         if len(colors) < count or any(not _COLOR.fullmatch(c) for c in colors):
             raise pens_t.error("colors", f"must hold {count} colours written #RRGGBB (upper case), got {list(colors)}")
