@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_export_jobs import H, demo_job, demo_runs, hausdorff, closed_ring
+from test_export_jobs import H, closed_ring, demo_job, demo_runs, hausdorff
 
 from stackcad.profiles import load_machine
 
