@@ -186,6 +186,18 @@ def test_add_a_solid_with_a_blind_pocket(unequal):
     assert fps[2].area == pytest.approx(700) and len(fps[2].interiors) == 1
 
 
+def test_add_a_compound_of_overlapping_solids(unequal):
+    from build123d import Compound
+
+    # not fused: a post over sheets 0-1 and a cap over sheets 1-2 that overlaps it in sheet 1
+    both = Compound([Pos(20, 20, 2.5) * Box(10, 10, 5), Pos(22, 20, 6) * Box(10, 10, 8)])
+    unequal.add(both, name="both")
+    fps = unequal.part("both").footprints
+    assert fps[0].bounds == (15, 15, 25, 25) and fps[0].area == pytest.approx(100)
+    assert fps[1].bounds == (15, 15, 27, 25) and fps[1].area == pytest.approx(120)
+    assert fps[2].bounds == (17, 15, 27, 25) and fps[2].area == pytest.approx(100)
+
+
 def test_rounded_corners_in_plan_are_vertical_and_fine(unequal):
     from build123d import Axis, fillet
 

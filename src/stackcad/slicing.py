@@ -34,7 +34,21 @@ class PartSlices:
 
 
 def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap: float) -> PartSlices:
-    """Footprints of ``shape`` per sheet; ``boundaries`` are the sheet boundary heights z_0..z_n."""
+    """Footprints of ``shape`` per sheet; ``boundaries`` are the sheet boundary heights z_0..z_n.
+
+    A compound of several solids is sliced solid by solid and the footprints united, so
+    solids that overlap (a compound is not fused) do not cancel each other's faces.
+    """
+    solids = list(shape.solids()) if hasattr(shape, "solids") else []
+    if len(solids) > 1:
+        slices = [slice_part(name, solid, boundaries, tolerance, snap) for solid in solids]
+        sheets = sorted({k for sl in slices for k in sl.footprints})
+        footprints = {k: clean(unary_union([sl.footprints[k] for sl in slices if k in sl.footprints])) for k in sheets}
+        edges: dict[int, list[ExactEdge]] = {}
+        for sl in slices:
+            for k, es in sl.edges.items():
+                edges.setdefault(k, []).extend(es)
+        return PartSlices(sheets[0], sheets[-1], footprints, edges)
     levels: dict[int, list[tuple[int, object]]] = {}  # boundary index -> [(+1 down / -1 up, polygon)]
     side_faces = []
     faces = list(shape.faces())
