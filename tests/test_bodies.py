@@ -7,7 +7,7 @@ from build123d import Box, Color, Compound, Pos, Rectangle
 
 from stackcad import Stack
 from stackcad.errors import BodyError, PartError
-from stackcad.stack import Body
+from stackcad.stack import Body, StackWarning
 
 
 @pytest.fixture
@@ -201,10 +201,19 @@ def test_colour_of_a_sub_assembly_reaches_its_solids(stack):
     assert groups(stack) == [("asm.0", "asm.1", "asm.3"), ("asm.2",)]
 
 
-def test_uncoloured_children_all_weld(stack):
+def test_uncoloured_children_all_weld_with_a_warning(stack):
     plain = Compound(children=[Pos(20, 20, 1.5) * Box(10, 10, 3), Pos(80, 20, 1.5) * Box(10, 10, 3)])
-    stack.add(plain, name="p", bodies_by="color")
+    with pytest.warns(StackWarning, match="none of its 2 solids has a colour"):
+        stack.add(plain, name="p", bodies_by="color")
     assert groups(stack) == [("p.0", "p.1")]
+
+
+def test_compound_from_a_list_loses_colours(stack):
+    # Compound([a, b]) keeps no children, so the colours are gone: stackcad says so
+    red, blue = coloured(20, 20, 1.5, "red"), coloured(60, 20, 1.5, "blue")
+    assert Compound([red, blue]).children == ()
+    with pytest.warns(StackWarning, match=r"Compound\(children=\[\.\.\.\]\)"):
+        stack.add(Compound([red, blue]), name="lost", bodies_by="color")
 
 
 def test_colour_rule_can_be_overridden(stack):

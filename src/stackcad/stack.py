@@ -249,6 +249,13 @@ class Stack:
             part = self._prepare(child, f"{base}.{i}", pending)
             pending.append(part)
             colours[part.name] = _colour_key(colour)
+        if len(colours) > 1 and all(c is None for c in colours.values()):
+            warnings.warn(
+                f"part '{base}': none of its {len(colours)} solids has a colour, so all weld into one body; "
+                f"Compound([...]) and '+' drop colours: build it with Compound(children=[...]) of coloured shapes",
+                StackWarning,
+                stacklevel=2,
+            )
         for part in pending:
             self._commit(part)
         names = list(colours)
