@@ -300,6 +300,7 @@ class _StagePlanner:
         self.next_id = next_id
         self.sheets = list(range(0, self.top + 1))
         self._void = self._removed_surplus()
+        self._trees = [STRtree([r.polygon for r in m.regions]) for m in maps[: self.top + 1]]
 
     # -- labels -------------------------------------------------------------------
     def _removed_surplus(self) -> list:
@@ -357,33 +358,36 @@ class _StagePlanner:
         (a circle tangent to it, a corner at its end), and a weld fuses whatever its melt
         strip touches.
         """
-        if not segments:
-            return
-        strips = dict(zip(("left", "right"), _side_strips([s.line for s in segments], NEAR)))
-        found = {side: [[set() for _ in self.sheets] for _ in segments] for side in strips}
-        for sheet in self.sheets:
-            regions = self.maps[sheet].regions
-            tree = STRtree([r.polygon for r in regions])
-            for side, geoms in strips.items():
-                seg_idx, reg_idx = tree.query(geoms, predicate="intersects")
-                if len(seg_idx) == 0:
+        if segments:
+            for seg, left, right in zip(segments, *self.near([s.line for s in segments])):
+                seg.near_left, seg.near_right = left, right
+
+    def near(self, lines: list[LineString]) -> tuple[list[tuple], list[tuple]]:
+        """Per line, left and right: a tuple (one per sheet) of the labels within a fusion's reach."""
+        sides = []
+        for geoms in _side_strips(lines, NEAR, ends=NEAR + self.process.kerf / 2):
+            found = [[set() for _ in self.sheets] for _ in lines]
+            for sheet in self.sheets:
+                regions = self.maps[sheet].regions
+                idx, reg = self._trees[sheet].query(geoms, predicate="intersects")
+                if len(idx) == 0:
                     continue
-                areas = shapely.area(shapely.intersection(geoms[seg_idx], [regions[j].polygon for j in reg_idx]))
-                for si, rj, area in zip(seg_idx, reg_idx, areas):
+                areas = shapely.area(shapely.intersection(geoms[idx], [regions[j].polygon for j in reg]))
+                for i, j, area in zip(idx, reg, areas):
                     if area > NEAR * 1e-3:
-                        found[side][si][sheet].add(regions[rj].label)
-        for i, seg in enumerate(segments):
-            for side in strips:
-                sets = []
-                for sheet in self.sheets:
-                    labs = found[side][i][sheet]
-                    if sheet < self.first_new:  # old sheets: removed surplus is void
-                        labs = {seg.side(side)[sheet]} if not labs or labs == {None} else labs
-                    sets.append(frozenset(labs) or frozenset({seg.side(side)[sheet]}))
-                if side == "left":
-                    seg.near_left = tuple(sets)
-                else:
-                    seg.near_right = tuple(sets)
+                        found[i][sheet].add(regions[j].label)
+            sides.append([self._as_present(f, g) for f, g in zip(found, geoms)])
+        return sides[0], sides[1]
+
+    def _as_present(self, sets: list[set], strip) -> tuple:
+        """Label sets per sheet, with surplus of old sheets that was taken out read as void."""
+        p = strip.representative_point() if not strip.is_empty else None
+        res = []
+        for sheet, labs in enumerate(sets):
+            if sheet < self.first_new and labs <= {None} and p is not None:
+                labs = {self.label(sheet, p)}
+            res.append(frozenset(labs) if labs else frozenset({None}))
+        return tuple(res)
 
     # -- decisions ----------------------------------------------------------------
     def decide(self, segments: list[Segment], convert: set[int]) -> None:
@@ -402,11 +406,7 @@ class _StagePlanner:
 
     def lowest_unwanted(self, s: Segment, side: str) -> int | None:
         """The lowest interface where this side's fusion joins two labels that must stay apart."""
-        near = s.near(side)
-        for i in self.fused(s):
-            if _fusion(near[i], near[i + 1]) == "unwanted":
-                return i
-        return None
+        return _lowest_unwanted(s.near(side), self.fused(s))
 
     def surviving(self, s: Segment, side: str) -> list[tuple[str, int]]:
         """(body, interface) fusions that stay after this side's release."""
@@ -597,11 +597,20 @@ class _StagePlanner:
 # geometry helpers
 
 
-def _side_strips(lines: list[LineString], width: float):
+def _side_strips(lines: list[LineString], width: float, ends: float = 0.0):
     """Strips of ``width`` left and right of each line (closed lines too, where GEOS's
-    single-sided buffer does not tell the sides apart)."""
+    single-sided buffer does not tell the sides apart).
+
+    An open line's ends also reach ``ends`` all round, on both sides: there the laid path
+    turns back to the junction (kerf offset) and its melt touches every cell meeting there.
+    """
     left, right = [], []
     for line in lines:
+        if ends > 0 and not _is_ring(line):
+            caps = shapely.union(Point(line.coords[0]).buffer(ends), Point(line.coords[-1]).buffer(ends))
+            left.append(shapely.union(line.buffer(width, single_sided=True, cap_style="flat"), caps))
+            right.append(shapely.union(line.buffer(-width, single_sided=True, cap_style="flat"), caps))
+            continue
         if _is_ring(line):
             poly = Polygon(line.coords)
             inner = poly.difference(poly.buffer(-width))
@@ -613,6 +622,10 @@ def _side_strips(lines: list[LineString], width: float):
             left.append(line.buffer(width, single_sided=True, cap_style="flat"))
             right.append(line.buffer(-width, single_sided=True, cap_style="flat"))
     return np.array(left, dtype=object), np.array(right, dtype=object)
+
+
+def _lowest_unwanted(near: tuple, interfaces: range) -> int | None:
+    return next((i for i in interfaces if _fusion(near[i], near[i + 1]) == "unwanted"), None)
 
 
 def _fusion(lower: frozenset, upper: frozenset) -> str:
