@@ -11,9 +11,9 @@ Run:  /work/venv13/bin/python benchmarks/bench_simulate.py
 
 from __future__ import annotations
 
-import math
 import time
 
+import shapely
 from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 
@@ -85,7 +85,8 @@ class Bed:
         maps = []
         for s, bodies in enumerate(self.bodies):
             rest = box(0, 0, WIDTH, HEIGHT).difference(unary_union([p for _, p in bodies]))
-            regions = [Region(n, p) for n, p in bodies] + [Region(None, g) for g in getattr(rest, "geoms", [rest])]
+            regions = [Region(n, p) for n, p in bodies]
+            regions += [Region(None, g) for g in getattr(rest, "geoms", [rest])]
             maps.append(SheetMap(s, 3.0 * s, 3.0, WIDTH, HEIGHT, regions))
         return maps
 
@@ -109,9 +110,9 @@ def main() -> None:
     bed = build()
     maps = bed.sheet_maps()
     regions = sum(len(m.regions) for m in maps)
-    vertices = sum(len(r.polygon.exterior.coords) + sum(len(h.coords) for h in r.polygon.interiors) for m in maps for r in m.regions)
+    vertices = sum(shapely.get_num_coordinates(r.polygon) for m in maps for r in m.regions)
     by_kind = {k: sum(op.kind == k for op in bed.ops) for k in ("cut", "weld", "release", "heal")}
-    print(f"bed {WIDTH:.0f} x {HEIGHT:.0f} mm, {SHEETS} sheets, {regions} regions ({vertices} vertices)")
+    print(f"bed {WIDTH:.0f} x {HEIGHT:.0f} mm, {SHEETS} sheets, {regions} regions, {vertices} vertices")
     print(f"{len(bed.ops)} ops: " + ", ".join(f"{n} {k}" for k, n in by_kind.items()))
     start = time.perf_counter()
     outcome = simulate(maps, bed.ops, [Stage(0, list(range(SHEETS)))])

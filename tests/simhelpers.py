@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from shapely.geometry import Point, Polygon, box
+from shapely.geometry import LineString, Polygon, box
 from shapely.ops import unary_union
 
 from stackcad.ops import Op, Stage
@@ -26,13 +26,15 @@ def sheet(index: int, *bodies: tuple[str, Polygon], width=WIDTH, height=HEIGHT) 
 
 def rect(x0, y0, x1, y1, grow=HALF_KERF, ccw=True) -> list[tuple[float, float]]:
     """A closed rectangular path ``grow`` outside the box (kerf compensation into the surplus)."""
-    pts = [(x0 - grow, y0 - grow), (x1 + grow, y0 - grow), (x1 + grow, y1 + grow), (x0 - grow, y1 + grow)]
+    x0, y0, x1, y1 = x0 - grow, y0 - grow, x1 + grow, y1 + grow
+    pts = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
     return pts if ccw else pts[::-1]
 
 
 def circle(cx, cy, r, n=256) -> list[tuple[float, float]]:
     """A counter-clockwise circle of radius ``r`` as ``n`` points (chordal error ~ r*(pi/n)^2/2)."""
-    return [(cx + r * math.cos(2 * math.pi * k / n), cy + r * math.sin(2 * math.pi * k / n)) for k in range(n)]
+    turns = [2 * math.pi * k / n for k in range(n)]
+    return [(cx + r * math.cos(t), cy + r * math.sin(t)) for t in turns]
 
 
 def disc(cx, cy, r, n=256) -> Polygon:
@@ -59,7 +61,8 @@ class Ops:
         """A release of ``parent`` on ``side`` through ``sheet..top``, drawn at ``offset``."""
         p = self.ops[parent]
         pts = offset_path(p.points, p.closed, side, offset)
-        return self.add("release", sheet, pts, p.closed, side, parent, p.stage if stage is None else stage)
+        stage = p.stage if stage is None else stage
+        return self.add("release", sheet, pts, p.closed, side, parent, stage)
 
     def heal(self, sheet, points, side, closed=True, stage=0) -> int:
         return self.add("heal", sheet, points, closed, side, stage=stage)
@@ -67,8 +70,6 @@ class Ops:
 
 def offset_path(points, closed, side, d):
     """``points`` moved ``d`` to ``side`` of their direction of travel."""
-    from shapely.geometry import LineString
-
     if closed:
         poly = Polygon(points)
         inward = (side == "left") == poly.exterior.is_ccw

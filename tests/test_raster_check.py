@@ -61,7 +61,7 @@ class Raster:
             low = op.sheet if op.kind == "cut" else op.sheet - 1
             for side in ("left", "right"):
                 cells = self.strip(op.points, op.closed, side)
-                self.welds.append({"op": op.id, "side": side, "cells": cells, "at": set(range(low, top))})
+                self.welds.append(dict(op=op.id, side=side, cells=cells, at=set(range(low, top))))
         elif op.kind == "release":
             for w in self.welds:
                 if w["op"] == op.parent and w["side"] == op.side:
@@ -80,19 +80,21 @@ class Raster:
                 if 0 < i < N:
                     self.cut_x[s, r0:r1, i - 1] = blocked
 
+    def depth_and_gap(self, x0, y0, x1, y1):
+        """How deep each cell centre lies inside the rectangle, and how far outside it."""
+        depth = np.minimum.reduce([self.x - x0, x1 - self.x, self.y - y0, y1 - self.y])
+        dx = np.maximum(np.maximum(x0 - self.x, self.x - x1), 0)
+        dy = np.maximum(np.maximum(y0 - self.y, self.y - y1), 0)
+        return depth, np.hypot(dx, dy)
+
     def strip(self, points, closed, side):
         """Cells within STRIP of the path on ``side``."""
         if closed:  # a rectangle
             xs, ys = [p[0] for p in points], [p[1] for p in points]
-            x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
-            ccw = shapely.is_ccw(shapely.linearrings(points))
-            inside = (x0 < self.x) & (self.x < x1) & (y0 < self.y) & (self.y < y1)
-            depth = np.minimum.reduce([self.x - x0, x1 - self.x, self.y - y0, y1 - self.y])
-            gap = np.hypot(np.maximum.reduce([x0 - self.x, self.x - x1, 0 * self.x]),
-                           np.maximum.reduce([y0 - self.y, self.y - y1, 0 * self.y]))
-            if (side == "left") == ccw:
-                return inside & (depth < STRIP)
-            return ~inside & (gap < STRIP)
+            depth, gap = self.depth_and_gap(min(xs), min(ys), max(xs), max(ys))
+            if (side == "left") == shapely.is_ccw(shapely.linearrings(points)):
+                return (depth > 0) & (depth < STRIP)
+            return (gap > 0) & (gap < STRIP)
         (x0, y0), (x1, y1) = points
         length = np.hypot(x1 - x0, y1 - y0)
         tx, ty = (x1 - x0) / length, (y1 - y0) / length
@@ -119,11 +121,9 @@ class Raster:
         """Design region of each cell more than a kerf from every region boundary, else -1."""
         out = np.full((self.n, N, N), -1)
         for s, rs in enumerate(rects):
-            free = np.minimum.reduce([self.x, SIZE - self.x, self.y, SIZE - self.y]) > KERF
-            for k, (x0, y0, x1, y1) in enumerate(rs):
-                depth = np.minimum.reduce([self.x - x0, x1 - self.x, self.y - y0, y1 - self.y])
-                gap = np.hypot(np.maximum.reduce([x0 - self.x, self.x - x1, 0 * self.x]),
-                               np.maximum.reduce([y0 - self.y, self.y - y1, 0 * self.y]))
+            free = self.depth_and_gap(0, 0, SIZE, SIZE)[0] > KERF
+            for k, r in enumerate(rs):
+                depth, gap = self.depth_and_gap(*r)
                 out[s][depth > KERF] = k
                 free &= gap > KERF
             out[s][free] = len(rs)  # the surplus: one region around the rectangles
@@ -162,7 +162,10 @@ def vector_partition(maps, outcome) -> Counter:
 
 
 def design(rects, labels):
-    maps = [sheet(s, *[(labels[s][k], box(*r)) for k, r in enumerate(rs)], width=SIZE, height=SIZE) for s, rs in enumerate(rects)]
+    maps = [
+        sheet(s, *[(labels[s][k], box(*r)) for k, r in enumerate(rs)], width=SIZE, height=SIZE)
+        for s, rs in enumerate(rects)
+    ]
     assert all(sum(r.is_surplus for r in m.regions) == 1 for m in maps)
     return maps
 
@@ -173,7 +176,9 @@ def check(rects, labels, ops: Ops):
     outcome = simulate(maps, ops.ops, one_stage(len(rects)))
     assert not [p for p in outcome.problems if p.kind == "invalid op"], outcome.summary()
     vector, raster = vector_partition(maps, outcome), raster_partition(rects, ops.ops, top)
-    assert vector == raster, f"\nvector {sorted(map(sorted, vector))}\nraster {sorted(map(sorted, raster))}\n{outcome}"
+    assert vector == raster, (
+        f"\nvector {sorted(map(sorted, vector))}\nraster {sorted(map(sorted, raster))}\n{outcome}"
+    )
 
 
 # -- random cases -----------------------------------------------------------------------
@@ -184,17 +189,22 @@ def ring(x0, y0, x1, y1, ccw):
     return pts if ccw else pts[::-1]
 
 
+def clear_of(r, others) -> bool:
+    grown = box(*r).buffer(1, join_style="mitre")
+    return not any(grown.intersects(box(*o)) for o in others)
+
+
 @st.composite
 def layouts(draw):
-    """Per sheet, up to three rectangles at least 2 mm wide, 1 mm clear of each other and the edge."""
-    n_sheets = draw(st.integers(2, 3))
+    """Per sheet, up to three rectangles >= 2 mm, 1 mm clear of each other and the edge."""
     rects, labels = [], []
-    for _ in range(n_sheets):
+    for _ in range(draw(st.integers(2, 3))):
         rs: list[tuple] = []
         for _ in range(draw(st.integers(0, 3))):
             x0, y0 = draw(st.integers(1, 12)), draw(st.integers(1, 12))
-            x1, y1 = min(x0 + draw(st.integers(2, 7)), SIZE - 1), min(y0 + draw(st.integers(2, 7)), SIZE - 1)
-            if x1 - x0 >= 2 and y1 - y0 >= 2 and not any(box(*r).buffer(1, join_style="mitre").intersects(box(x0, y0, x1, y1)) for r in rs):
+            x1 = min(x0 + draw(st.integers(2, 7)), SIZE - 1)
+            y1 = min(y0 + draw(st.integers(2, 7)), SIZE - 1)
+            if x1 - x0 >= 2 and y1 - y0 >= 2 and clear_of((x0, y0, x1, y1), rs):
                 rs.append((x0, y0, x1, y1))
         rects.append(rs)
         labels.append([draw(st.sampled_from("ABC")) for _ in rs])
@@ -202,38 +212,47 @@ def layouts(draw):
 
 
 @st.composite
+def paths(draw, drawn):
+    """A design rectangle's outline, any rectangle on the grid, or an open grid segment."""
+    choice = draw(st.sampled_from(["design", "rect", "segment"] if drawn else ["rect", "segment"]))
+    if choice == "design":
+        return ring(*draw(st.sampled_from(drawn)), draw(st.booleans())), True
+    if choice == "rect":
+        x0, y0 = draw(st.integers(0, 13)), draw(st.integers(0, 13))
+        x1, y1 = x0 + draw(st.integers(1, SIZE - x0)), y0 + draw(st.integers(1, SIZE - y0))
+        return ring(x0, y0, x1, y1, draw(st.booleans())), True
+    a = draw(st.integers(0, SIZE - 1))
+    b = draw(st.integers(a + 1, SIZE))
+    a, b = (a, b) if draw(st.booleans()) else (b, a)
+    at = draw(st.integers(1, SIZE - 1))
+    return ([(a, at), (b, at)] if draw(st.booleans()) else [(at, a), (at, b)]), False
+
+
+@st.composite
 def jobs(draw):
+    """A layout and up to seven valid ops over it, in one stage."""
     rects, labels = draw(layouts())
     top = len(rects) - 1
     ops = Ops()
     drawn = [r for rs in rects for r in rs]
+    side = st.sampled_from(["left", "right"])
     for _ in range(draw(st.integers(1, 7))):
         kind = draw(st.sampled_from(["cut", "cut", "weld", "weld", "release", "heal"]))
         parents = [o for o in ops.ops if o.kind in ("cut", "weld")]
         if kind in ("cut", "weld"):
-            if drawn and draw(st.booleans()):  # along a design boundary
-                points, closed = ring(*draw(st.sampled_from(drawn)), draw(st.booleans())), True
-            elif draw(st.booleans()):  # any rectangle
-                x0, y0 = draw(st.integers(0, 13)), draw(st.integers(0, 13))
-                points, closed = ring(x0, y0, x0 + draw(st.integers(1, 16 - x0)), y0 + draw(st.integers(1, 16 - y0)), draw(st.booleans())), True
-            else:  # an open segment on a grid line
-                a, b, at = draw(st.integers(0, 16)), draw(st.integers(0, 16)), draw(st.integers(1, 15))
-                if a == b:
-                    continue
-                points, closed = ([(a, at), (b, at)] if draw(st.booleans()) else [(at, a), (at, b)]), False
-            depth = draw(st.integers(0 if kind == "cut" else 1, top))
-            ops.add(kind, depth, points, closed)
+            points, closed = draw(paths(drawn))
+            ops.add(kind, draw(st.integers(0 if kind == "cut" else 1, top)), points, closed)
         elif kind == "release" and parents:
             parent = draw(st.sampled_from(parents))
             lowest = parent.sheet + (1 if parent.kind == "cut" else 0)
             if lowest <= top:
-                side = draw(st.sampled_from(["left", "right"]))
-                pts = offset_path(parent.points, parent.closed, side, DEFAULT_PROCESS.release_offset)
-                ops.add("release", draw(st.integers(lowest, top)), pts, parent.closed, side, parent.id)
+                s = draw(side)
+                pts = offset_path(parent.points, parent.closed, s, DEFAULT_PROCESS.release_offset)
+                ops.add("release", draw(st.integers(lowest, top)), pts, parent.closed, s, parent.id)
         elif kind == "heal" and parents:
             parent = draw(st.sampled_from(parents))
             edge = draw(st.sampled_from(segments(parent.points, parent.closed)))
-            ops.add("heal", top, list(edge), False, draw(st.sampled_from(["left", "right"])))
+            ops.add("heal", top, list(edge), False, draw(side))
     return rects, labels, ops
 
 

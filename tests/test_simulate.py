@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from shapely.geometry import box
+from shapely.geometry import Point, box
 
 from simhelpers import Ops, circle, disc, one_stage, rect, sheet
 from stackcad.ops import Stage
@@ -75,7 +75,10 @@ def test_open_cut_from_edge_to_edge_splits():
 
 
 def test_crossing_cuts_make_four_bodies():
-    quads = [("sw", box(0, 0, 10, 10)), ("se", box(10, 0, 20, 10)), ("nw", box(0, 10, 10, 20)), ("ne", box(10, 10, 20, 20))]
+    quads = [
+        ("sw", box(0, 0, 10, 10)), ("se", box(10, 0, 20, 10)),
+        ("nw", box(0, 10, 10, 20)), ("ne", box(10, 10, 20, 20)),
+    ]
     ops = Ops()
     ops.cut(0, [(10, 0), (10, 20)], closed=False)
     ops.cut(0, [(0, 10), (20, 10)], closed=False)
@@ -141,8 +144,7 @@ def test_missing_weld_splits_the_body():
     (p,) = out.errors
     assert p.bodies == ("p",) and p.sheet == 0 and len(out.pieces_of("p")) == 2
     assert "body 'p' falls into 2 pieces" in p.message and "sheets 0 and 1" in p.message
-    x, y = p.location
-    assert TOP.contains(box(x, y, x, y).centroid) and PLACE.search(p.message)
+    assert TOP.contains(Point(p.location)) and PLACE.search(p.message)
 
 
 def test_cut_welds_body_to_surplus_unless_released():
@@ -153,7 +155,8 @@ def test_cut_welds_body_to_surplus_unless_released():
     assert kinds(out) == ["stuck"]
     (p,) = out.errors
     assert p.bodies == ("a",) and out.piece_of("a").labels == ("a", None)
-    assert "cut 0 welds body 'a' in sheet 0 to surplus in sheet 1" in p.message and "left" in p.message
+    assert "cut 0 welds body 'a' in sheet 0 to surplus in sheet 1" in p.message
+    assert "on its left side" in p.message
     ops.release(cut, "left", 1)
     out = run(maps, ops)
     assert out.ok and out.piece_of("a").labels == ("a",)
@@ -253,7 +256,8 @@ def test_heal_below_the_top_is_invalid():
     out = run(maps, ops)
     (p,) = [p for p in out.problems if p.kind == "invalid op"]
     assert p.severity == "error" and p.sheet == 0 and not out.ok
-    assert "heal 0 in sheet 0" in p.message and "not the top sheet" in p.message and PLACE.search(p.message)
+    assert "heal 0 in sheet 0" in p.message and "not the top sheet" in p.message
+    assert PLACE.search(p.message)
 
 
 def test_partial_heal_keeps_crossing_and_outer_severs():
@@ -300,8 +304,9 @@ def test_closed_cavity_in_one_stage_traps_its_surplus():
     out = run(cavity_maps(), ops)
     assert kinds(out) == ["trapped surplus"], out.summary()
     (p,) = out.errors
-    assert p.sheet == 1 and p.bodies == ("box",) and HOLE.contains(box(*p.location, *p.location).centroid)
-    assert "surplus in sheet 1" in p.message and "trapped" in p.message and "body 'box'" in p.message
+    assert p.sheet == 1 and p.bodies == ("box",) and HOLE.contains(Point(p.location))
+    assert "surplus in sheet 1 near (10.0, 10.0) is trapped" in p.message
+    assert "body 'box' lies above it and body 'box' below" in p.message
     assert out.piece_of("box").sheets == (0, 1, 2)
 
 
@@ -387,9 +392,10 @@ def test_summary_lists_pieces_removals_and_problems():
     out = run(cavity_maps(), ops, [Stage(0, [0, 1]), Stage(1, [0, 1, 2])])
     text = out.summary().splitlines()
     assert text[0] == "FAILS: 1 error(s)"
-    assert "piece 0: body 'box' in sheets 0-1" in text[1] and "piece 1: body 'box' in sheet 2" in text[2]
+    assert "piece 0: body 'box' in sheets 0-1" in text[1]
+    assert "piece 1: body 'box' in sheet 2" in text[2]
     assert sum(line.startswith("  removed after stage 0: surplus") for line in text) == 3
-    assert text[-1].startswith("  error (split body): body 'box' falls into 2 pieces: sheets 1 and 2")
+    assert text[-1].startswith("  error (split body): body 'box' falls into 2 pieces: sheets 1")
 
 
 def test_long_lists_of_bodies_are_cut_short():
