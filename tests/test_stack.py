@@ -103,6 +103,7 @@ def test_extrusion_lands_on_sheet_boundaries(unequal, lo, hi):
     bb = part.bounding_box()
     assert bb.min.Z == pytest.approx(TOPS[lo], abs=1e-9)
     assert bb.max.Z == pytest.approx(TOPS[hi + 1], abs=1e-9)
+    assert {v.Z for v in part.vertices()} == {TOPS[lo], TOPS[hi + 1]}  # exactly on the boundaries
     assert part.volume == pytest.approx(200 * (TOPS[hi + 1] - TOPS[lo]), rel=1e-9)
     rec = unequal.part("p")
     assert (rec.lo, rec.hi) == (lo, hi)
