@@ -122,7 +122,9 @@ def main() -> None:
           f"{len(outcome.errors)} errors, {len(outcome.warnings)} warnings")
     for problem in outcome.problems[:5]:
         print("  ", problem)
-    print(f"simulate: {elapsed:.2f} s")
+    print(f"simulate: {elapsed:.2f} s (target < 10 s)")
+    if not outcome.ok:
+        raise SystemExit("the benchmark's job should pass verify")
 
 
 if __name__ == "__main__":
