@@ -359,13 +359,14 @@ class _StagePlanner:
         strip touches.
         """
         if segments:
-            for seg, left, right in zip(segments, *self.near([s.line for s in segments])):
+            junctions = _nodes(segments)
+            for seg, left, right in zip(segments, *self.near([s.line for s in segments], junctions)):
                 seg.near_left, seg.near_right = left, right
 
-    def near(self, lines: list[LineString]) -> tuple[list[tuple], list[tuple]]:
+    def near(self, lines: list[LineString], junctions: set = frozenset()) -> tuple[list[tuple], list[tuple]]:
         """Per line, left and right: a tuple (one per sheet) of the labels within a fusion's reach."""
         sides = []
-        for geoms in _side_strips(lines, NEAR, ends=NEAR + self.process.kerf / 2):
+        for geoms in _side_strips(lines, NEAR, junctions, reach=NEAR + self.process.kerf / 2):
             found = [[set() for _ in self.sheets] for _ in lines]
             for sheet in self.sheets:
                 regions = self.maps[sheet].regions
@@ -597,17 +598,18 @@ class _StagePlanner:
 # geometry helpers
 
 
-def _side_strips(lines: list[LineString], width: float, ends: float = 0.0):
+def _side_strips(lines: list[LineString], width: float, junctions: set = frozenset(), reach: float = 0.0):
     """Strips of ``width`` left and right of each line (closed lines too, where GEOS's
     single-sided buffer does not tell the sides apart).
 
-    An open line's ends also reach ``ends`` all round, on both sides: there the laid path
-    turns back to the junction (kerf offset) and its melt touches every cell meeting there.
+    An end at a junction also reaches ``reach`` all round, on both sides: there the laid
+    path turns back to the junction (kerf offset) and its melt touches every cell meeting there.
     """
     left, right = [], []
     for line in lines:
-        if ends > 0 and not _is_ring(line):
-            caps = shapely.union(Point(line.coords[0]).buffer(ends), Point(line.coords[-1]).buffer(ends))
+        ends = [Point(c) for c in (line.coords[0], line.coords[-1]) if _key(c) in junctions]
+        if ends and not _is_ring(line):
+            caps = shapely.union_all([e.buffer(reach) for e in ends])
             left.append(shapely.union(line.buffer(width, single_sided=True, cap_style="flat"), caps))
             right.append(shapely.union(line.buffer(-width, single_sided=True, cap_style="flat"), caps))
             continue
@@ -700,13 +702,16 @@ def _merge(lines: list[LineString], nodes: set) -> list[LineString]:
     return out
 
 
+def _key(c) -> tuple[float, float]:
+    return (round(c[0], 6), round(c[1], 6))
+
+
 def _nodes(segments: list[Segment]) -> set[tuple[float, float]]:
     """Arrangement vertices where three or more segment ends meet, or open ends: junctions."""
     count: dict[tuple[float, float], int] = {}
     for s in segments:
         for c in (s.line.coords[0], s.line.coords[-1]):
-            key = (round(c[0], 6), round(c[1], 6))
-            count[key] = count.get(key, 0) + 1
+            count[_key(c)] = count.get(_key(c), 0) + 1
     return {k for k, v in count.items() if v != 2}
 
 
