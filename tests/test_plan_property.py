@@ -62,9 +62,9 @@ def stacks(draw):
     return stack
 
 
-# derandomize: CI runs the same 40 examples every time; explore with
-# `pytest tests/test_plan_property.py --hypothesis-seed=N` (and see the issue notes for a
-# known rare failure class: bodies meeting in one sheet under a body laid on in a later stage)
+# derandomize: CI runs the same 40 examples every time. To explore, set derandomize=False
+# (the issue notes record a rare failure class found that way: bodies meeting in one sheet
+# under a body laid on in a later stage)
 @settings(
     max_examples=40,
     deadline=None,
