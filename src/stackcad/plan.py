@@ -65,6 +65,7 @@ class Segment:
     weld_at: int | None = None  # upper sheet of an interior weld laid along it
     near_left: tuple = ()  # per sheet: every label within a fusion's reach on the left
     near_right: tuple = ()
+    shifted_left: tuple = ()  # near_left, reaching half a kerf across the line (see fusion_sets)
     # decisions
     kind: str = "cut"
     k: int = 0
@@ -227,23 +228,16 @@ def _breaks_from(groups, n: int) -> set[int]:
 
 
 def _stages(breaks: set[int], n: int, reasons: dict[int, str]) -> list[Stage]:
-    tops = sorted(breaks) + [n - 1]
+    """Stages that end after each sheet in ``breaks`` (and after the top sheet)."""
     out, lo = [], 0
-    for idx, top in enumerate(tops):
-        new = list(range(lo, top + 1))
-        sheets = list(range(0, top + 1))
-        what = f"sheet {new[0]}" if len(new) == 1 else f"sheets {new[0]}-{new[-1]}"
+    for idx, top in enumerate(sorted(breaks) + [n - 1]):
+        what = f"sheet {lo}" if lo == top else f"sheets {lo}-{top}"
         if idx == 0:
             instr = f"Lay {what} on the bed, bottom first, aligned to the origin corner."
-            reason = "" if len(tops) == 1 else ""
         else:
             instr = f"Lay {what} on top, aligned with the sheets below."
-            reason = reasons.get(lo - 1, "")
-        out.append(Stage(idx, sheets, instr, reason))
+        out.append(Stage(idx, list(range(0, top + 1)), instr, reasons.get(lo - 1, "") if idx else ""))
         lo = top + 1
-    for s in out[:-1]:
-        nxt = out[s.index + 1]
-        nxt.reason = reasons.get(s.top, nxt.reason)
     return out
 
 
@@ -360,13 +354,28 @@ class _StagePlanner:
         """
         if segments:
             junctions = _nodes(segments)
-            for seg, left, right in zip(segments, *self.near([s.line for s in segments], junctions)):
+            half = self.process.kerf / 2
+            lines = [s.line for s in segments]
+            for seg, left, right in zip(segments, *self.near(lines, None, junctions)):
                 seg.near_left, seg.near_right = left, right
+            moved = [i for i, s in enumerate(segments) if self._offset_expected(s)]
+            if moved:
+                shifted, _ = self.near([lines[i] for i in moved], [half] * len(moved), junctions)
+                for i, left in zip(moved, shifted):
+                    segments[i].shifted_left = left
 
-    def near(self, lines: list[LineString], junctions: set = frozenset()) -> tuple[list[tuple], list[tuple]]:
+    def _offset_expected(self, s: Segment) -> bool:
+        """Will the laid path move right of this segment (body left, surplus right at its depth)?"""
+        req = [i for i in s.required if i >= self.first_new]
+        if not req:
+            return False
+        k = min(req)
+        return s.right[k] is None and s.left[k] is not None and s.left[k] is not VOID
+
+    def near(self, lines: list[LineString], shifts=None, junctions: set = frozenset()) -> tuple[list[tuple], list[tuple]]:
         """Per line, left and right: a tuple (one per sheet) of the labels within a fusion's reach."""
         sides = []
-        for geoms in _side_strips(lines, NEAR, junctions, reach=NEAR + self.process.kerf / 2):
+        for geoms in _side_strips(lines, NEAR, shifts, junctions, reach=NEAR + self.process.kerf / 2):
             found = [[set() for _ in self.sheets] for _ in lines]
             for sheet in self.sheets:
                 regions = self.maps[sheet].regions
@@ -405,14 +414,27 @@ class _StagePlanner:
     def fused(self, s: Segment) -> range:
         return range(s.k - 1 if s.kind == "weld" else s.k, self.top)
 
+    def fusion_sets(self, s: Segment, side: str, weld: bool | None = None) -> tuple:
+        """Per sheet, the labels this side's fusion joins.
+
+        A weld also fuses sheet k-1, which its own sever does not split: there the laid
+        path's melt strip, moved half a kerf right by kerf compensation, reaches across the
+        design line, into whatever lies on the right in that sheet.
+        """
+        near = s.near(side)
+        weld = s.kind == "weld" if weld is None else weld
+        if not weld or side != "left" or s.k < 1 or not s.shifted_left:
+            return near
+        return near[: s.k - 1] + (s.shifted_left[s.k - 1],) + near[s.k :]
+
     def lowest_unwanted(self, s: Segment, side: str) -> int | None:
         """The lowest interface where this side's fusion joins two labels that must stay apart."""
-        return _lowest_unwanted(s.near(side), self.fused(s))
+        return _lowest_unwanted(self.fusion_sets(s, side), self.fused(s))
 
     def surviving(self, s: Segment, side: str) -> list[tuple[str, int]]:
         """(body, interface) fusions that stay after this side's release."""
         u = self.lowest_unwanted(s, side)
-        near = s.near(side)
+        near = self.fusion_sets(s, side)
         return [
             (next(iter(near[i])), i)
             for i in self.fused(s)
@@ -460,7 +482,7 @@ class _StagePlanner:
                 continue
             mid, lp, rp = _samples(s.line)
             for side, p in (("left", lp), ("right", rp)):
-                near, i = s.near(side), s.k - 1
+                near, i = self.fusion_sets(s, side, weld=True), s.k - 1
                 if _fusion(near[i], near[i + 1]) != "wanted":
                     continue
                 for j in tree.query(p, predicate="intersects"):
@@ -598,31 +620,36 @@ class _StagePlanner:
 # geometry helpers
 
 
-def _side_strips(lines: list[LineString], width: float, junctions: set = frozenset(), reach: float = 0.0):
-    """Strips of ``width`` left and right of each line (closed lines too, where GEOS's
-    single-sided buffer does not tell the sides apart).
+def _side_strips(lines: list[LineString], width: float, shifts=None, junctions: set = frozenset(), reach: float = 0.0):
+    """The bands a fusion on each side of each line can touch.
 
+    Left: from ``shift`` right of the line to ``width`` left of it; right: from the line to
+    ``width + shift`` right of it. ``shift`` is how far the laid path moves right of the
+    design line (kerf compensation): its left melt strip then lies on the design's right.
     An end at a junction also reaches ``reach`` all round, on both sides: there the laid
-    path turns back to the junction (kerf offset) and its melt touches every cell meeting there.
+    path turns back to the junction and its melt touches every cell meeting there. Closed
+    lines are banded as polygons (GEOS's single-sided buffer does not tell their sides apart).
     """
     left, right = [], []
-    for line in lines:
-        ends = [Point(c) for c in (line.coords[0], line.coords[-1]) if _key(c) in junctions]
-        if ends and not _is_ring(line):
-            caps = shapely.union_all([e.buffer(reach) for e in ends])
-            left.append(shapely.union(line.buffer(width, single_sided=True, cap_style="flat"), caps))
-            right.append(shapely.union(line.buffer(-width, single_sided=True, cap_style="flat"), caps))
-            continue
+    for i, line in enumerate(lines):
+        shift = shifts[i] if shifts is not None else 0.0
         if _is_ring(line):
             poly = Polygon(line.coords)
-            inner = poly.difference(poly.buffer(-width))
-            outer = poly.buffer(width).difference(poly)
-            ccw = shapely.is_ccw(line)
-            left.append(inner if ccw else outer)
-            right.append(outer if ccw else inner)
+            inside = lambda d: poly.difference(poly.buffer(-d)) if d > 0 else Polygon()  # noqa: E731
+            outside = lambda d: poly.buffer(d).difference(poly) if d > 0 else Polygon()  # noqa: E731
+            if shapely.is_ccw(line):  # left is inside
+                lb, rb = shapely.union(inside(width), outside(shift)), outside(width + shift)
+            else:
+                lb, rb = shapely.union(outside(width), inside(shift)), inside(width + shift)
         else:
-            left.append(line.buffer(width, single_sided=True, cap_style="flat"))
-            right.append(line.buffer(-width, single_sided=True, cap_style="flat"))
+            side = lambda d: line.buffer(d, single_sided=True, cap_style="flat") if d else Polygon()  # noqa: E731
+            lb, rb = shapely.union(side(width), side(-shift)), side(-(width + shift))
+            ends = [Point(c).buffer(reach) for c in (line.coords[0], line.coords[-1]) if _key(c) in junctions]
+            if ends:
+                caps = shapely.union_all(ends)
+                lb, rb = shapely.union(lb, caps), shapely.union(rb, caps)
+        left.append(lb)
+        right.append(rb)
     return np.array(left, dtype=object), np.array(right, dtype=object)
 
 
