@@ -184,3 +184,33 @@ def test_report_lists_ops_stages_and_joint_strengths(scissors):
 def test_unknown_stages_value_is_an_error(scissors):
     with pytest.raises(StackError, match="stages"):
         scissors.compile(stages="sometimes")
+
+
+def test_spiral_weld_in_the_axle(scissors):
+    scissors.weld("bottom_blade", "axle", spiral=True)
+    job = scissors.compile()
+    assert job.verify().ok
+    assert len(job.stages) == 1
+    (spiral,) = [op for op in job.ops if op.kind == "weld" and not op.closed]
+    assert spiral.sheet == 1
+    # inside the axle (r = 4 at (112, 25)), at least 0.5 mm from its edge
+    for x, y in spiral.points:
+        assert ((x - 112) ** 2 + (y - 25) ** 2) ** 0.5 <= 3.5 + 1e-6
+    # a 1 mm pitch spiral out to r = 3.5 is about pi r^2 / pitch long
+    assert spiral.length == pytest.approx(3.14159 * 3.5**2, rel=0.15)
+    # the top sheet over it (the cover) is healed along it
+    assert any(op.kind == "heal" and op.parent == spiral.id and op.sheet == 2 for op in job.ops)
+
+
+def test_weld_strength_adds_weld_length(scissors):
+    scissors.weld("bottom_blade", "axle", strength=100)
+    job = scissors.compile()
+    assert job.verify().ok
+    (joint,) = [j for j in job.joints() if j.kind == "weld" and j.sheets == (0, 1)]
+    assert joint.strength_n(job.process) >= 100
+    assert joint.length >= 100 / 1.47
+
+
+def test_weld_strength_must_be_positive(scissors):
+    with pytest.raises(StackError, match="strength"):
+        scissors.weld("bottom_blade", "axle", strength=-5)

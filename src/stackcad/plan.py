@@ -30,13 +30,13 @@ import numpy as np
 import shapely
 from shapely import STRtree
 from shapely.geometry import LineString, Point, Polygon
-from shapely.ops import linemerge, substring, unary_union
+from shapely.ops import linemerge, polylabel, substring, unary_union
 
 from .errors import PlanError, fmt_point
 from .geometry import GRID, polygons
 from .ops import Op, Stage
 from .process import Process
-from .sheetmap import OUTSIDE, SheetMap
+from .sheetmap import OUTSIDE, SheetMap, WeldRequest
 
 
 class _Void:
@@ -109,7 +109,7 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options):
     maps = stack.sheet_maps()
     bodies = {b.name: list(b.parts) for b in stack.bodies}
     check_connected(maps, bodies, process)
-    ops, stage_list, warnings = plan(maps, process, stages=stages, **options)
+    ops, stage_list, warnings = plan(maps, process, stages=stages, requests=stack.weld_requests(process), **options)
     job = Job(
         name=stack.name,
         sheet_maps=maps,
@@ -165,7 +165,13 @@ def _settings(material, machine, default: Process):
     return mat.process, mat.name, mach.name, {}
 
 
-def plan(maps: list[SheetMap], process: Process, stages: str | list[list[int]] = "auto", max_rounds: int | None = None):
+def plan(
+    maps: list[SheetMap],
+    process: Process,
+    stages: str | list[list[int]] = "auto",
+    requests: list[WeldRequest] = (),
+    max_rounds: int | None = None,
+):
     """Ops, stages and warnings for the design ``maps``.
 
     Args:
@@ -187,7 +193,7 @@ def plan(maps: list[SheetMap], process: Process, stages: str | list[list[int]] =
     reasons: dict[int, str] = {}
     for _ in range((max_rounds or n) + 1):
         stage_list = _stages(breaks, n, reasons)
-        ops, hints, warnings = _plan_stages(maps, process, stage_list)
+        ops, hints, warnings = _plan_stages(maps, process, stage_list, requests)
         new = {h.sheet: h.reason for h in hints if h.sheet not in breaks and h.sheet < n - 1}
         if new and not fixed:
             breaks |= set(new)
@@ -267,13 +273,13 @@ def _describe_removals(maps: list[SheetMap], stages: list[Stage]) -> None:
 # one pass over all stages
 
 
-def _plan_stages(maps: list[SheetMap], process: Process, stages: list[Stage]):
+def _plan_stages(maps: list[SheetMap], process: Process, stages: list[Stage], requests=()):
     ops: list[Op] = []
     hints: list[Hint] = []
     warnings: list[str] = []
     lo = 0
     for stage in stages:
-        planner = _StagePlanner(maps, process, stage, first_new=lo, next_id=len(ops))
+        planner = _StagePlanner(maps, process, stage, first_new=lo, next_id=len(ops), requests=requests)
         sp = planner.run()
         ops += sp.ops
         hints += sp.hints
@@ -285,8 +291,9 @@ def _plan_stages(maps: list[SheetMap], process: Process, stages: list[Stage]):
 class _StagePlanner:
     """Plans one stage: the sheets ``first_new .. top`` are new; lower sheets were cut before."""
 
-    def __init__(self, maps: list[SheetMap], process: Process, stage: Stage, first_new: int, next_id: int):
+    def __init__(self, maps: list[SheetMap], process: Process, stage: Stage, first_new: int, next_id: int, requests=()):
         self.maps = maps
+        self.requests = [r for r in requests if first_new <= r.interface + 1 <= stage.top]
         self.process = process
         self.stage = stage
         self.top = stage.top
@@ -503,8 +510,9 @@ class _StagePlanner:
         convert = self.conversions(segments, overlaps, uncovered)
         self.decide(segments, convert)
         uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
-        if uncovered:
-            weld_lines = [wl for wl in self.interior_welds(overlaps, uncovered) if wl[0] is not None]
+        weld_lines = [wl for wl in self.interior_welds(overlaps, uncovered) if wl[0] is not None]
+        weld_lines += self.spirals(segments)
+        if weld_lines:
             segments = self.arrangement(weld_lines)
             self.decide(segments, set())
             base_uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
@@ -512,6 +520,28 @@ class _StagePlanner:
             self.decide(segments, convert)
         self.segments = segments
         return self.emit(segments)
+
+    def spirals(self, segments: list[Segment]) -> list[tuple[LineString, int]]:
+        """Spiral welds for the welds asked for: always with ``spiral``, else where too short."""
+        out = []
+        for req in self.requests:
+            have = self.weld_length(segments, req)
+            if not req.spiral and have >= req.min_length:
+                continue
+            line = _spiral(req.region, req.min_length - have if not req.spiral else 0.0, self.process)
+            if line is not None:
+                out.append((line, req.interface + 1))
+        return out
+
+    def weld_length(self, segments: list[Segment], req: WeldRequest) -> float:
+        """How much surviving weld the segments lay inside a requested region."""
+        zone = req.region.buffer(NEAR)
+        total = 0.0
+        for s in segments:
+            for side in ("left", "right"):
+                if (req.body, req.interface) in self.surviving(s, side):
+                    total += s.line.intersection(zone).length
+        return total
 
     def emit(self, segments: list[Segment]) -> StagePlan:
         """Merge segments into ops: parents (deepest first, inner before outer), releases, heals."""
@@ -535,7 +565,7 @@ class _StagePlanner:
                 for j, body in self._severed_bodies(m):
                     if j == self.top:
                         heal_pieces.append((m.line, len(parents) - 1))
-                    else:
+                    elif m.weld_at is None:  # an interior weld is open: it weakens, never splits
                         mid = m.line.interpolate(0.5, normalized=True)
                         hints.append(
                             Hint(
@@ -839,6 +869,34 @@ def _interval(path: LineString, line: LineString) -> tuple[float, float]:
     m = path.project(line.interpolate(0.5, normalized=True))
     lo, hi = min(a, b), max(a, b)
     return (lo, hi) if lo <= m <= hi else (hi, lo + L)
+
+
+MIN_PITCH = 1.0
+"""Closest spacing (mm) of a spiral weld's turns: their melt zones stay apart."""
+
+
+def _spiral(region: Polygon, length: float, process: Process) -> LineString | None:
+    """An open Archimedean spiral inside ``region``, at least ``length`` mm long if it fits.
+
+    Open, so it welds without cutting a piece out; from the region's innermost point out
+    to a margin from its edge. ``length`` 0 asks for the densest spiral (the paper's axle).
+    """
+    centre = polylabel(region, tolerance=0.05)
+    margin = max(0.5, 2 * process.kerf)
+    radius = region.boundary.distance(centre) - margin
+    pitch = max(MIN_PITCH, 5 * process.kerf)
+    if length > 0:
+        pitch = max(pitch, min(radius, math.pi * radius**2 / length))
+    if radius < pitch:
+        return None
+    theta0, theta1 = math.pi, 2 * math.pi * radius / pitch
+    steps = max(16, int((theta1 - theta0) / 0.1))
+    pts = []
+    for i in range(steps + 1):
+        t = theta0 + (theta1 - theta0) * i / steps
+        r = pitch * t / (2 * math.pi)
+        pts.append((centre.x + r * math.cos(t), centre.y + r * math.sin(t)))
+    return LineString(pts)
 
 
 def _merge_intervals(intervals: Iterable[tuple[float, float]]) -> list[tuple[float, float]]:

@@ -49,6 +49,23 @@ class Boundary:
     geometry: MultiLineString
 
 
+@dataclass(frozen=True)
+class WeldRequest:
+    """A weld the user asked for between two parts at one interface (``stack.weld(..., strength=)``).
+
+    ``interface`` i joins sheet i and i+1; ``region`` is where the two parts overlap there;
+    the planner welds at least ``min_length`` mm inside it, adding a spiral if boundary
+    welds fall short, and always when ``spiral`` is set.
+    """
+
+    body: str
+    interface: int
+    region: Polygon
+    min_length: float = 0.0
+    spiral: bool = False
+    parts: tuple[str, str] = ("", "")
+
+
 @dataclass
 class SheetMap:
     """The regions of sheet ``index`` (``z`` .. ``z + thickness``) over the work area."""

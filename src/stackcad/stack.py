@@ -27,7 +27,7 @@ from shapely.ops import unary_union
 from .errors import BodyError, OverlapError, PartError, SketchError, StackDefinitionError, fmt_point
 from .geometry import polygons
 from .process import DEFAULT_PROCESS, Process
-from .sheetmap import Region, SheetMap
+from .sheetmap import Region, SheetMap, WeldRequest
 
 SheetsLike = Union[int, tuple[int, int]]
 """``1`` is sheet 1 alone; ``(0, 2)`` is sheets 0 to 2 inclusive."""
@@ -153,6 +153,7 @@ class Stack:
         self._by_id: dict[int, str] = {}
         self._loose: set[frozenset[str]] = set()
         self._welded: set[frozenset[str]] = set()
+        self._weld_specs: dict[frozenset[str], tuple[float | None, bool]] = {}
         self._isolated: set[str] = set()  # loosen(a): a welds only by an explicit weld
 
     # -- sheets -------------------------------------------------------------------
@@ -366,15 +367,49 @@ class Stack:
             self._loose.add(pair)
         self._invalidate()
 
-    def weld(self, *parts: PartRef) -> None:
-        """Weld the given parts into one body, whether or not they touch directly."""
+    def weld(self, *parts: PartRef, strength: float | None = None, spiral: bool = False) -> None:
+        """Weld the given parts into one body, whether or not they touch directly.
+
+        Args:
+            strength: the least shear strength (N) the weld between each pair of these
+                parts must have where one lies on the other; where the welds along their
+                outlines are too short, the compiler adds an interior spiral weld (the
+                paper's 1470 kPa over a 1 mm wide path: about 1.5 N per mm). Defaults to None.
+            spiral: always weld a spiral inside their overlap, the paper's extra-strong
+                axle weld. Defaults to False.
+        """
         names = self._names(parts, "weld")
+        if strength is not None and not strength > 0:
+            raise BodyError(f"stack.weld: strength must be a positive force in N, got {strength!r}")
         for i, a in enumerate(names):
             for b in names[i + 1 :]:
                 pair = frozenset((a, b))
                 self._loose.discard(pair)
                 self._welded.add(pair)
+                if strength is not None or spiral:
+                    self._weld_specs[pair] = (strength, spiral)
         self._invalidate()
+
+    def weld_requests(self, process: Process | None = None) -> list[WeldRequest]:
+        """The welds asked for with ``weld(..., strength=, spiral=)``, per interface where the parts overlap."""
+        process = process or self.process
+        n_per_mm = process.weld_strength_kpa * process.joint_width * 1e-3
+        body_of = {p: b.name for b in self.bodies for p in b.parts}
+        out = []
+        for pair, (strength, spiral) in sorted(self._weld_specs.items(), key=lambda kv: sorted(kv[0])):
+            a, b = (self._parts[n] for n in sorted(pair))
+            for lower, upper in ((a, b), (b, a)):
+                for sheet, fp in lower.footprints.items():
+                    above = upper.footprints.get(sheet + 1)
+                    if above is None:
+                        continue
+                    for region in polygons(fp.intersection(above)):
+                        if region.area > TOUCH:
+                            length = strength / n_per_mm if strength else 0.0
+                            out.append(
+                                WeldRequest(body_of[a.name], sheet, region, length, spiral, (lower.name, upper.name))
+                            )
+        return out
 
     def _names(self, parts: Iterable[PartRef], verb: str) -> list[str]:
         names = [self.part(p).name for p in parts]
