@@ -112,5 +112,7 @@ def _report(job, outcome) -> str:
     return report(job, outcome)
 
 
+from .cli_calibrate import calibrate as _calibrate; main.add_command(_calibrate)  # noqa: E402, E702
+
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -25,6 +25,12 @@ last. Within a pen, toolpaths keep job order (inner contours before outer ones).
 Sets. A stage needing more pens than the machine offers is split into consecutive sets of
 files, run in order without moving the stack. A machine without per-pen Z also starts a
 new set where the Z offset changes, with a manual step ("lower the table by 3 mm").
+
+Speed overrides. ``job.extras["speed_overrides"]`` (``SPEED_OVERRIDES``) may map op ids
+(as strings, since it travels in job.json) to a speed in mm/s that replaces the speed
+model for that op's passes (a heal's defocused pass keeps the heal speed). An overridden
+op gets a pen of its own speed, labelled with it, so ops of one kind and depth can run at
+several speeds: the calibration pattern's speed ladder (stackcad.calibration) uses it.
 """
 
 from __future__ import annotations
@@ -50,6 +56,8 @@ Point2 = tuple[float, float]
 PASS_KINDS: tuple[str, ...] = ("cut", "weld", "release", "heal-cut", "heal-defocus")
 _PARENTS = ("cut", "weld")
 _HEALS = ("heal-cut", "heal-defocus")
+SPEED_OVERRIDES = "speed_overrides"
+"""``job.extras`` key: ``{"<op id>": mm/s}``, speeds that replace the model for those ops."""
 
 
 @dataclass(frozen=True)
@@ -154,6 +162,7 @@ class _Setting:
     sheets: tuple[int, ...]
     into: int | None  # the sheet a weld cuts partly into
     z_offset: float
+    speed: float | None = None  # an override (mm/s) instead of the speed model
 
 
 def pen_plan(job: "Job", machine: "Machine", material: "Material") -> list[PenSet]:
@@ -164,10 +173,11 @@ def pen_plan(job: "Job", machine: "Machine", material: "Material") -> list[PenSe
         ProfileError: a pen needs a speed above the machine's ``max_speed``.
     """
     thickness = {m.index: m.thickness for m in job.sheet_maps}
+    overrides = speed_overrides(job)
     sets: list[PenSet] = []
     for number, stage in enumerate(job.stages, start=1):
         ops = job.ops_in(stage.index)
-        passes = [p for op in ops for p in _passes(op, stage, job)]
+        passes = [p for op in ops for p in _passes(op, stage, job, overrides.get(op.id))]
         if not passes:
             continue
         order = _run_order(passes, ops, thickness, job.process.weld_depth)
@@ -186,8 +196,37 @@ def pen_plan(job: "Job", machine: "Machine", material: "Material") -> list[PenSe
     return sets
 
 
-def _passes(op: Op, stage: Stage, job: "Job") -> list[tuple[_Setting, Toolpath]]:
-    """The setting and toolpath(s) of one op; a heal gives an offset cut and a defocused pass."""
+def speed_overrides(job: "Job") -> dict[int, float]:
+    """``job.extras["speed_overrides"]`` as op id -> mm/s, checked against the job's ops.
+
+    Raises:
+        PlanError: not a table of op ids to positive speeds, or an id the job lacks.
+    """
+    raw = job.extras.get(SPEED_OVERRIDES)
+    if raw is None:
+        return {}
+    if not isinstance(raw, dict):
+        raise PlanError(f"job.extras[{SPEED_OVERRIDES!r}] must map op ids to speeds in mm/s, got {raw!r}")
+    ids = {op.id for op in job.ops}
+    out: dict[int, float] = {}
+    for key, speed in raw.items():
+        try:
+            op_id = int(key)
+        except (TypeError, ValueError):
+            raise PlanError(f"speed override key {key!r} is not an op id") from None
+        if op_id not in ids:
+            raise PlanError(f"speed override for op {op_id}, which the job does not have")
+        if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed <= 0:
+            raise PlanError(f"speed override for op {op_id} must be a positive speed in mm/s, got {speed!r}")
+        out[op_id] = float(speed)
+    return out
+
+
+def _passes(op: Op, stage: Stage, job: "Job", speed: float | None = None) -> list[tuple[_Setting, Toolpath]]:
+    """The setting and toolpath(s) of one op; a heal gives an offset cut and a defocused pass.
+
+    ``speed`` overrides the speed model for every pass but a heal's defocused one.
+    """
     if op.kind not in KINDS:
         raise PlanError(f"op {op.id}: unknown kind {op.kind!r} (kinds: {', '.join(KINDS)})")
     top = stage.top
@@ -202,15 +241,17 @@ def _passes(op: Op, stage: Stage, job: "Job") -> list[tuple[_Setting, Toolpath]]
     if op.kind == "weld":
         if op.sheet - 1 not in stage.sheets:
             raise PlanError(f"op {op.id}: a weld at sheet {op.sheet} needs sheet {op.sheet - 1} below it in stage {stage.index}")
-        return [(_Setting("weld", sheets, op.sheet - 1, 0.0), path)]
+        return [(_Setting("weld", sheets, op.sheet - 1, 0.0, speed), path)]
     if op.kind != "heal":
-        return [(_Setting(op.kind, sheets, None, 0.0), path)]
+        return [(_Setting(op.kind, sheets, None, 0.0, speed), path)]
     if op.sheet != top:
         raise PlanError(f"op {op.id}: a heal of sheet {op.sheet} must be in a stage whose top sheet it is (top is {top})")
     if op.side not in ("left", "right"):
         raise PlanError(f"op {op.id}: a heal needs a side, 'left' or 'right', got {op.side!r}")
     distance = job.process.heal_offset if op.side == "left" else -job.process.heal_offset
-    cuts = [(_Setting("heal-cut", (top,), None, 0.0), Toolpath(op.id, pts, closed)) for pts, closed in _offset(path, distance)]
+    cuts = [
+        (_Setting("heal-cut", (top,), None, 0.0, speed), Toolpath(op.id, pts, closed)) for pts, closed in _offset(path, distance)
+    ]
     return cuts + [(_Setting("heal-defocus", (top,), None, -job.process.heal_defocus), path)]
 
 
@@ -294,6 +335,9 @@ def _pen(
     else:
         speed = material.speed.cut(top_first)
         label = f"{s.kind.replace('-', ' ')} {span}"
+    if s.speed is not None:
+        speed = s.speed
+        label += f" at {s.speed:.2f}".rstrip("0").rstrip(".") + " mm/s"
     if speed > machine.max_speed:
         raise ProfileError(
             f"pen '{label}' needs {speed:.1f} mm/s but machine {machine.name} moves at most "

@@ -91,10 +91,23 @@ def uniform_speed(
     """Closed form for ``n`` equal sheets of thickness ``t``: ``s1 ** ((a*t + b) ** (n - 1))``.
 
     All arguments broadcast; ``n`` may be fractional (``n + 0.3`` is a weld through ``n``
-    sheets). This is the model a calibration fit evaluates.
+    sheets). This is the model a calibration fit evaluates (through
+    :func:`uniform_log_speed`).
+    """
+    return np.exp(uniform_log_speed(n, t, np.log(np.asarray(s1, dtype=float)), a, b))
+
+
+def uniform_log_speed(
+    n: ArrayLike, t: ArrayLike, log_s1: ArrayLike, a: ArrayLike, b: ArrayLike
+) -> NDArray[np.float64]:
+    """``ln`` of :func:`uniform_speed`, from ``ln S_1``: ``ln S_1 * (a*t + b) ** (n - 1)``.
+
+    The calibration fit works in log space (a residual in ``ln S`` is a relative error in
+    speed, which is how ladder steps and measurement noise behave), so it evaluates this
+    directly. Broadcasts like :func:`uniform_speed`.
     """
     e = exponent(t, a, b)
-    return np.exp(np.log(np.asarray(s1, dtype=float)) * e ** (np.asarray(n, dtype=float) - 1.0))
+    return np.asarray(log_s1, dtype=float) * e ** (np.asarray(n, dtype=float) - 1.0)
 
 
 @dataclass(frozen=True)
