@@ -500,3 +500,32 @@ def test_cli_fit_bad_input_exits_2_and_writes_nothing(tmp_path, source, extra, f
     assert result.exit_code == EXIT_ERROR, result.output
     assert fragment in result.output
     assert not list(out.iterdir())  # no profile, no plot, no temporary file
+
+
+# -- profile writer and import cost -----------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["acrylic-2mm", "acrylic-3mm", "acrylic-5mm"])
+def test_a_written_profile_reads_back_equal(tmp_path, name):
+    import dataclasses
+
+    from stackcad.profiles import materials
+    from stackcad.profiles.writer import material_toml
+
+    assert name in materials()
+    original = load_material(name)
+    path = tmp_path / f"{name}.toml"
+    path.write_text(material_toml(original, header=["a comment", 'with "quotes" and \\ backslash']), encoding="utf-8")
+    assert dataclasses.replace(load_material(path), source=original.source) == original
+
+
+def test_importing_calibration_and_the_cli_stays_light():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, stackcad.calibration, stackcad.cli; "
+        "print([m for m in ('scipy', 'matplotlib', 'build123d', 'shapely') if m in sys.modules])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

@@ -188,7 +188,9 @@ class CalibrationFit:
         welds = self._measured_welds(t) if measured_weld_speeds else ()
         speed = self.speed_model(t, welds)
         err = self.stderr
-        a_text = f"a = {self.a:.4g} +- {err['a']:.2g} per mm" if self.a_fitted else f"a = {self.a:.4g} per mm (kept from {self.base.name}, not fitted)"
+        a_text = f"a = {self.a:.4g} " + (
+            f"+- {err['a']:.2g} per mm" if self.a_fitted else f"per mm (kept from {self.base.name}, not fitted)"
+        )
         note = (
             f"Fitted by stackcad from {len(self.residuals)} weld measurements in {self.measurements.source} "
             f"(thicknesses {_list(self.s1)} mm, weld depth {self.weld_depth:g}): "

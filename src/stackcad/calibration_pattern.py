@@ -221,7 +221,7 @@ def pattern(
             notes.append(
                 f"height {n}: {mach.name} sets speed {resolution}, so around {predicted[n] * scale:.2f} mm/s it "
                 f"can run only {len(ladder)} of the {speeds} speeds asked ({', '.join(f'{v:.2f}' for v in ladder)} "
-                f"mm/s): that row has {len(ladder)} squares"
+                f"mm/s): that row has {len(ladder)} square{'s' if len(ladder) > 1 else ''}"
             )
     pitch = base + gap
     columns = max(len(ladder) for ladder in ladders.values())
@@ -231,6 +231,12 @@ def pattern(
         warnings.simplefilter("always")
         stack = Stack(sheets + 1, thickness=t, size=size, name=name, process=mat.process)
     notes += [str(w.message) for w in caught]
+    fits = int(mat.max_stack_height // t) - 1
+    if stack.height_mm > mat.max_stack_height and fits >= 1:
+        notes.append(
+            f"welds through more than {mat.max_stack_height:g} mm of acrylic bubble (paper): with {t:g} mm sheets, "
+            f"heights up to {fits} (sheets={fits}) keep the stack within it"
+        )
     layout: list[tuple[int, int, tuple[float, float]]] = []
     for height in range(1, sheets + 1):
         for j in range(1, len(ladders[height]) + 1):
