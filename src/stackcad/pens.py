@@ -45,6 +45,7 @@ from shapely.geometry import LinearRing, LineString
 
 from .errors import PlanError, ProfileError
 from .ops import KINDS, Op, Stage
+from .timing import run_time
 
 if TYPE_CHECKING:
     from .job import Job
@@ -145,13 +146,9 @@ class PenSet:
 
     def seconds(self, machine: "Machine") -> float:
         """Estimated run time: each path and each travel move at constant speed with one
-        acceleration and one deceleration (corners ignored), plus the pierce time per path."""
-        total, here = 0.0, (0.0, 0.0)
-        for pen, path in self.runs:
-            total += _move_time(math.dist(here, path.points[0]), machine.travel_speed, machine.acceleration)
-            total += _move_time(path.length, pen.speed, machine.acceleration) + machine.pierce_time
-            here = path.points[0] if path.closed else path.points[-1]
-        return total
+        acceleration and one deceleration (corners ignored), plus the pierce time per path
+        (``stackcad.timing``, which also splits it up and bounds it)."""
+        return run_time(self, machine, bound=False).seconds
 
 
 @dataclass(frozen=True)
@@ -380,13 +377,3 @@ def _table_steps(dz: float) -> list[str]:
     if dz < 0:
         return [f"Lower the table by {-dz:g} mm (focus {-dz:g} mm above the stack) before this set."]
     return [f"Raise the table by {dz:g} mm (focus back on the top of the stack)."]
-
-
-def _move_time(length: float, speed: float, acceleration: float) -> float:
-    """Seconds for a straight move from rest to rest (trapezoidal, or triangular when short)."""
-    if length <= 0:
-        return 0.0
-    ramp = speed * speed / acceleration  # distance to reach ``speed`` and stop again
-    if length >= ramp:
-        return length / speed + speed / acceleration
-    return 2.0 * math.sqrt(length / acceleration)
