@@ -40,9 +40,9 @@ def figure(fit: "CalibrationFit") -> "Figure":
         top.plot([r.height for r in rows], [r.measured for r in rows], "o", color=colour, mfc="none", label=f"{t:g} mm measured")
         bottom.plot([r.height for r in rows], [r.percent for r in rows], "o", color=colour)
     top.set_yscale("log")
-    plain = FuncFormatter(lambda v, _: f"{v:g}")
-    top.yaxis.set_major_formatter(plain)
-    top.yaxis.set_minor_formatter(plain)
+    top.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    # label the minor ticks 2, 3 and 5 of each decade only, so they do not crowd
+    top.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:g}" if f"{v:.0e}"[0] in "235" else ""))
     top.set_ylabel("fastest welding speed (mm/s)")
     a_text = f"a = {fit.a:.4g} ± {err['a']:.2g} /mm" if fit.a_fitted else f"a = {fit.a:.4g} /mm (kept)"
     top.set_title(
