@@ -279,11 +279,12 @@ def test_the_profile_changes_the_compiled_pens_as_the_model_predicts(tmp_path):
             assert pen.speed == pytest.approx(float(uniform_speed(n, 3.0, result.s1[3.0], result.a, result.b)))
 
 
-@pytest.mark.xfail(reason="plan._settings records only the profile's name, so job.save() cannot find a profile "
-                   "given by path; reported to the owner of plan.py", strict=False)
 def test_a_job_compiled_with_a_profile_file_saves_without_naming_it_again(tmp_path):
     path = fit(DATA / "calibration-3mm.csv").to_profile(tmp_path / "my-acrylic.toml")
-    small_stack().compile(material=str(path), machine="lightburn-co2").save(tmp_path / "out")
+    job = small_stack().compile(material=str(path), machine="lightburn-co2")
+    assert job.material == str(path.resolve())
+    written = job.save(tmp_path / "out")
+    assert any(p.suffix == ".lbrn2" for p in written)
 
 
 def test_the_plot_is_written_whole_or_not_at_all(tmp_path):

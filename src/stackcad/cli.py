@@ -15,8 +15,8 @@ class _Group(click.Group):
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
-        except click.exceptions.Exit:
-            raise
+        except (click.exceptions.Exit, click.exceptions.ClickException, click.exceptions.Abort):
+            raise  # click's own: usage errors print their usage and exit 2
         except Exception as e:  # StackError: a short message; anything else too, unless --debug
             from .errors import StackError
 

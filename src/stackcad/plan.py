@@ -47,7 +47,7 @@ class _Void:
 
 
 VOID = _Void()
-SAMPLE = 0.02
+SAMPLE = 1e-3
 """Distance (mm) either side of a segment at which its labels are read."""
 NEAR = 0.1
 """Reach (mm) of a fusion's melt strip beside its path, as the planner counts it."""
@@ -123,6 +123,7 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options):
         extras=extras,
     )
     job.warnings = warnings
+    job.optimise()  # paths ordered inside every pen, doubled cuts merged (stackcad.order)
     return job
 
 
@@ -157,12 +158,20 @@ def check_connected(maps: list[SheetMap], bodies: dict[str, list[str]], process:
 
 
 def _settings(material, machine, default: Process):
-    """The material's process numbers and both profiles' names (defaults when not given)."""
+    """The material's process numbers and how to find both profiles again (name, or path)."""
+    from pathlib import Path
+
     from .profiles import load_machine, load_material
+
+    def ref(given, profile) -> str:
+        # a user's own file is recorded by path, so job.save() and pens can reload it
+        if given is not None and (isinstance(given, Path) or str(given).endswith(".toml")):
+            return str(Path(given).resolve())
+        return profile.name
 
     mat = load_material(material or "default")
     mach = load_machine(machine or "default")
-    return mat.process, mat.name, mach.name, {}
+    return mat.process, ref(material, mat), ref(machine, mach), {}
 
 
 def plan(
@@ -218,7 +227,9 @@ def plan(
             reasons.update({s: "the job fails with fewer stages" for s in missing})
             continue
         lines = [p.message for p in outcome.errors] + [h.reason for h in hints]
-        raise PlanError("no plan passes verify:\n  " + "\n  ".join(dict.fromkeys(lines)))
+        err = PlanError("no plan passes verify:\n  " + "\n  ".join(dict.fromkeys(lines)))
+        err.attempt = (ops, stage_list, outcome)  # the last plan tried, for inspection
+        raise err
     raise PlanError("planning did not converge")  # pragma: no cover
 
 
@@ -788,13 +799,15 @@ def _offset_path(path: LineString, d: float, nodes: set) -> LineString:
     if _is_ring(path) and (round(start[0], 6), round(start[1], 6)) not in nodes:
         poly = Polygon(path.coords)
         ccw = poly.exterior.is_ccw
-        grown = poly.buffer(-d if ccw else d, join_style="mitre", mitre_limit=4.0)
-        ring = max(polygons(grown), key=lambda p: p.area).exterior if not grown.is_empty else path
+        grown = polygons(poly.buffer(-d if ccw else d, join_style="round", quad_segs=4))
+        if not grown or grown[0].area < 0.5 * poly.area:
+            return path  # a hole narrower than the kerf: cut on the line, the kerf clears it
+        ring = grown[0].exterior
         line = LineString(ring.coords)
         if shapely.is_ccw(line) != ccw:  # keep the direction of travel, so sides keep their meaning
             line = LineString(list(line.coords)[::-1])
         return _rotate_to(line, path.coords[0])
-    moved = path.offset_curve(d, join_style="mitre", mitre_limit=4.0)
+    moved = path.offset_curve(d, join_style="round", quad_segs=4)
     parts = list(getattr(moved, "geoms", [moved]))
     parts = [p for p in parts if not p.is_empty]
     if not parts:
