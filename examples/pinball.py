@@ -1,0 +1,80 @@
+"""A pinball table with a spring-loaded plunger (LaserStacker, Figure 1a: 10 min).
+
+Three 3 mm sheets on a 120 x 188 mm table with an arched top. Sheet 0 is the playfield;
+sheets 1-2 its rim, the plunger lane's wall, the inlane guides, two slingshots and three
+bumpers, all welded to it. Loose in sheet 1: two flippers, each turning on an axle under
+a cover (the scissors' pivot), and the plunger in its lane: a head with a grip on top
+(sheet 2) and a meander spring, cut in one piece with the head, whose foot stops 1 mm
+short of the rim. Pull the grip down until the spring presses on the rim, let go, and it
+shoots the ball up the lane.
+
+The rim stands 1.5 mm in from the playfield's edge, the spring does not touch the rim,
+and every corner is rounded or wider than 60 degrees: the planner handles these cases
+best (see the README's notes on the examples).
+
+    stackcad build examples/pinball.py -o out/pinball
+"""
+
+import math
+
+from build123d import Circle, Polygon, Pos, Rectangle, Rot, fillet
+
+from stackcad import Stack
+
+stack = Stack(sheets=3, thickness=3.0, size=(130, 192), name="pinball")
+
+
+def box(x0, y0, x1, y1):
+    """A rectangle from its corners."""
+    return Pos((x0 + x1) / 2, (y0 + y1) / 2) * Rectangle(x1 - x0, y1 - y0)
+
+
+def table(inset: float):
+    """The table's outline (a rectangle under a half-circle arch), ``inset`` mm in."""
+    return box(5 + inset, 20 + inset, 125 - inset, 130) + Pos(65, 130) * Circle(60 - inset)
+
+
+# sheet 0: the playfield; sheets 1-2: the rim, 5 mm wide
+stack.extrude(table(0), sheets=0, name="playfield")
+stack.extrude(table(1.5) - table(6.5), sheets=(1, 2), name="rim")
+
+# the plunger lane's wall, the inlane guides above the flippers, slingshots and bumpers
+stack.extrude(box(101, 26.5, 104, 116) + Pos(102.5, 116) * Circle(1.5), sheets=(1, 2), name="lane_wall")
+for name, a, b in (("guide_left", (11, 80), (23, 60)), ("guide_right", (101, 80), (89, 60))):
+    length, angle = math.dist(a, b), math.degrees(math.atan2(b[1] - a[1], b[0] - a[0]))
+    mid = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
+    guide = Pos(*mid) * Rot(0, 0, angle) * Rectangle(length + 4, 3) + Pos(*b) * Circle(1.5)
+    stack.extrude((guide & table(6.5)) - box(101, 0, 130, 192), sheets=(1, 2), name=name)  # butts on the walls
+for name, corners in (("sling_left", ((22, 70), (22, 90), (33, 74))), ("sling_right", ((88, 70), (88, 90), (77, 74)))):
+    stack.extrude(fillet(Polygon(*corners, align=None).vertices(), 2.5), sheets=(1, 2), name=name)
+for i, (x, y) in enumerate(((42, 145), (65, 162), (86, 140))):
+    stack.extrude(Pos(x, y) * Circle(6), sheets=1, name=f"bumper_{i}")
+    stack.extrude(Pos(x, y) * Circle(4), sheets=2, name=f"bumper_{i}_cap")
+
+# the flippers: a hub on an axle welded to the playfield, a cover above (stackcad.masters'
+# axle_with_cover was not ready yet: built by hand, as in examples/scissors.py)
+for side, pivot, angle in (("left", (30, 48), -25), ("right", (80, 48), 205)):
+    tip = (pivot[0] + 22 * math.cos(math.radians(angle)), pivot[1] + 22 * math.sin(math.radians(angle)))
+    bar = Pos((pivot[0] + tip[0]) / 2, (pivot[1] + tip[1]) / 2) * Rot(0, 0, angle) * Rectangle(22, 6)
+    flipper = Pos(*pivot) * Circle(5.5) + bar + Pos(*tip) * Circle(3)
+    axle = Pos(*pivot) * Circle(2)
+    stack.loosen(stack.extrude(flipper - axle, sheets=1, name=f"flipper_{side}"))
+    stack.extrude(axle, sheets=1, name=f"axle_{side}")
+    stack.extrude(Pos(*pivot) * Circle(4.5), sheets=2, name=f"cover_{side}")
+
+# the plunger: a head with a grip, and a meander spring hanging from it to just above the
+# rim (stackcad.masters' flexure spring was not ready yet: built by hand)
+HEAD_Y, FOOT_Y = 58.0, 27.5  # the head's bottom; the spring's foot, 1 mm above the rim
+BAR, X0, X1 = 1.2, 106.0, 116.5  # the spring's bars: thickness, ends
+plunger = box(105, HEAD_Y, 117.5, HEAD_Y + 8)
+bars = 10
+pitch = (HEAD_Y - FOOT_Y - BAR) / (bars - 1)
+for k in range(bars):
+    y = FOOT_Y + k * pitch
+    plunger += box(X0, y, X1, y + BAR)
+    x = X0 if k % 2 else X1 - BAR  # connectors on alternate ends
+    plunger += box(x, y, x + BAR, y + pitch + BAR)
+plunger = stack.extrude(plunger, sheets=1, name="plunger")
+grip = stack.extrude(box(106.5, HEAD_Y + 1.5, 116, HEAD_Y + 6.5), sheets=2, name="plunger_grip")
+stack.loosen(plunger)  # from everything it touches...
+stack.weld(plunger, grip)  # ...but its own grip
