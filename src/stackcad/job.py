@@ -189,6 +189,13 @@ class Job:
 
         return save(self, directory, formats, name, **profiles)
 
+    # -- pictures (stackcad.preview) ---------------------------------------------
+    def _repr_svg_(self) -> str | None:
+        """Jupyter shows a job as its picture: assembled, exploded, toolpaths per stage."""
+        from .preview import repr_svg
+
+        return repr_svg(self)
+
 
 def _ring(coords) -> list[list[float]]:
     return [[round(x, 6), round(y, 6)] for x, y in list(coords)[:-1]]

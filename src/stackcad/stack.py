@@ -551,6 +551,12 @@ class Stack:
     def __repr__(self) -> str:
         return f"Stack(sheets={len(self.sheets)}, thickness={self.thicknesses}, size=({self.width:g}, {self.height:g}), parts={len(self._parts)})"
 
+    def _repr_svg_(self) -> str | None:
+        """Jupyter shows a stack as its picture: assembled and exploded, sheet by sheet."""
+        from .preview import repr_svg
+
+        return repr_svg(self)
+
 
 def _place(geom):
     """The point a message names for an area: its centroid, or a point inside it if that lies outside."""
