@@ -1,0 +1,351 @@
+"""What every master shares: its errors, its result (``Placed``) and the checks it runs first.
+
+A master checks everything it can before it adds a single part (parameters, sheets, the
+work area, overlaps with the parts already on the stack), so a master that raises leaves
+the stack as it was. Only stackcad's public API is used: ``Stack`` and its methods,
+``stack.parts`` (each with its per-sheet ``footprints``), ``stack.process`` and
+``StackError``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Iterable, Sequence, Union
+
+from stackcad import Stack, StackError
+
+Point = tuple[float, float]
+SheetsLike = Union[int, tuple[int, int]]
+"""``1`` is sheet 1 alone; ``(1, 2)`` is sheets 1 to 2 inclusive (as in ``Stack.extrude``)."""
+
+CHECK_INSET = 0.05
+"""mm: a new part must reach this far into an existing one to count as overlapping it in the
+pre-check (closer calls are left to the Stack's own exact check)."""
+
+
+class MasterError(StackError):
+    """A master cannot be placed as asked; the message says which parameter to change."""
+
+
+class ParameterError(MasterError, ValueError):
+    """A parameter is out of range: too few teeth, a radius under the kerf, a cover smaller than its axle."""
+
+
+class PlacementError(MasterError):
+    """The master does not fit the stack: outside the work area, on a sheet that does not exist,
+    on top of another part, or with nothing to be fixed to."""
+
+
+PointLike = Union[Point, "Placed"]
+"""An (x, y) point in mm, or a placed master (its ``center``): ``spur_gear(stack, at=axle)``."""
+
+
+@dataclass(kw_only=True)
+class Placed:
+    """A master placed on a stack: the parts it added and what hosts must leave free.
+
+    Attributes:
+        stack: the Stack it was placed on.
+        name: the master's name; its main part has this name, the others ``name.role``.
+        center: its reference point (x, y), mm: the axis of a joint or a gear.
+        sheets: (first, last) sheet of its host sheets, where ``clearance`` applies.
+        parts: role -> the build123d Part ``stack.extrude`` returned, e.g. ``{"axle": ..., "cover": ...}``.
+        keepouts: sheet -> the Sketch that host parts in that sheet must leave free.
+    """
+
+    stack: Stack
+    name: str
+    center: Point
+    sheets: tuple[int, int]
+    parts: dict[str, object]
+    keepouts: dict[int, object] = field(repr=False)
+
+    @property
+    def clearance(self):
+        """The Sketch a host in the master's host sheets subtracts: ``outline - m.clearance``."""
+        return self.keepout(*self.sheets)
+
+    def keepout(self, first: int, last: int | None = None):
+        """The Sketch host parts in sheets ``first..last`` must leave free (None: nothing to leave).
+
+        Args:
+            first: a sheet index.
+            last: the last sheet of a range. Defaults to ``first``.
+        """
+        last = first if last is None else last
+        found = [self.keepouts[s] for s in range(first, last + 1) if s in self.keepouts]
+        if not found:
+            return None
+        out = found[0]
+        for k in found[1:]:
+            out = out + k
+        return out
+
+    def host(self, sketch, sheets: SheetsLike | None = None, name: str | None = None):
+        """Extrude a host part around this master: ``sketch`` minus the keepout, related as the master needs.
+
+        Args:
+            sketch: the host's outline (a build123d Sketch or Face), e.g. a blade or a frame.
+            sheets: sheets of the host. Defaults to the master's host sheets.
+            name: the host's name. Defaults to ``stack.extrude``'s.
+
+        Returns:
+            The build123d Part ``stack.extrude`` returned.
+        """
+        lo, hi = span(self.stack, sheets if sheets is not None else self.sheets, "sheets", self.name)
+        cut = self.keepout(lo, hi)
+        shape = sketch - cut if cut is not None else sketch
+        if not list(shape.faces()):
+            raise ParameterError(
+                f"{self.name}.host: the host outline lies wholly inside the master's keepout: draw it larger"
+            )
+        part = self.stack.extrude(shape, sheets=(lo, hi), name=name)
+        self._relate(part)
+        return part
+
+    def _relate(self, part) -> None:
+        """Set a new host's welded/loose relations; by default a host welds to what it touches."""
+
+    def body(self, role: str | None = None) -> str:
+        """The name of the body (weld group) the part ``role`` belongs to (default: the main part)."""
+        return self.stack.body_of(self.parts[role or self.main_role]).name
+
+    @property
+    def main_role(self) -> str:
+        return next(iter(self.parts))
+
+
+# -- parameter checks -----------------------------------------------------------------
+
+
+def positive(name: str, value: float, master: str, hint: str = "") -> float:
+    """``value`` as a float, or ParameterError naming ``name`` unless it is > 0."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{master}: {name} must be a number of mm, got {value!r}") from None
+    if not v > 0 or math.isinf(v):
+        raise ParameterError(f"{master}: {name}={value!r} must be a positive length in mm{hint}")
+    return v
+
+
+def at_least(name: str, value: float, minimum: float, master: str, why: str) -> float:
+    """ParameterError naming ``name`` unless ``value >= minimum``; ``why`` says what the minimum is."""
+    v = positive(name, value, master)
+    if v < minimum - 1e-9:
+        raise ParameterError(f"{master}: {name}={v:g} mm is too small: {why}; make {name} at least {minimum:.3g} mm")
+    return v
+
+
+def whole(name: str, value: int, minimum: int, master: str, why: str) -> int:
+    """ParameterError naming ``name`` unless ``value`` is a whole number >= ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParameterError(f"{master}: {name} must be a whole number, got {value!r}")
+    if value < minimum:
+        raise ParameterError(f"{master}: {name}={value} is too few: {why}; make {name} at least {minimum}")
+    return value
+
+
+def kerf_of(stack: Stack, kerf: float | None, master: str) -> float:
+    """The kerf to design clearances for: ``kerf`` or the stack's process kerf (0.2 mm by default)."""
+    return positive("kerf", stack.process.kerf if kerf is None else kerf, master)
+
+
+def point(at: PointLike, master: str) -> Point:
+    """(x, y) of a point or of a placed master's ``center``."""
+    if isinstance(at, Placed):
+        return at.center
+    try:
+        x, y = (float(v) for v in at)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{master}: at must be an (x, y) point in mm or a placed master, got {at!r}"
+        ) from None
+    return (x, y)
+
+
+def span(stack: Stack, sheets: SheetsLike, param: str, master: str) -> tuple[int, int]:
+    """``sheets`` as (first, last); PlacementError unless both exist in ``stack``."""
+    n = len(stack.sheets)
+    try:
+        lo, hi = (sheets, sheets) if isinstance(sheets, int) and not isinstance(sheets, bool) else map(int, sheets)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{master}: {param} must be a sheet index or a (first, last) pair, got {sheets!r}: give e.g. {param}=1"
+        ) from None
+    if not (0 <= lo <= hi < n):
+        raise PlacementError(
+            f"{master}: {param}={sheets!r} is not in this stack, which has sheets 0..{n - 1}: "
+            f"choose sheets between 0 and {n - 1}, first <= last"
+        )
+    return lo, hi
+
+
+def need_sheet(stack: Stack, sheet: int, what: str, param: str, value, master: str) -> int:
+    """PlacementError unless ``sheet`` exists: ``what`` (e.g. "the cover above") needs it."""
+    n = len(stack.sheets)
+    if not 0 <= sheet < n:
+        where = "above" if sheet >= n else "below"
+        fix = f"lower {param}" if sheet >= n else f"raise {param}"
+        raise PlacementError(
+            f"{master}: {what} needs sheet {sheet}, which does not exist (the stack has sheets 0..{n - 1}): "
+            f"with {param}={value!r} there is no sheet {where}; {fix} or add a sheet"
+        )
+    return sheet
+
+
+def free_name(stack: Stack, name: str | None, default: str, roles: Iterable[str], master: str) -> str:
+    """``name``, or ``default`` (numbered if taken); PlacementError if a given name clashes."""
+    taken = {p.name for p in stack.parts}
+
+    def clash(base: str) -> bool:
+        return base in taken or any(f"{base}.{r}" in taken for r in roles)
+
+    if name is not None:
+        if clash(name):
+            raise PlacementError(f"{master}: name={name!r} is taken by a part on the stack: give another name")
+        return name
+    i, base = 1, default
+    while clash(base):
+        i += 1
+        base = f"{default}{i}"
+    return base
+
+
+def parts_at(stack: Stack, sketch, sheet: int) -> list[str]:
+    """Names of the stack's parts whose material in ``sheet`` lies under ``sketch`` (mm^2 > 0.5)."""
+    if not 0 <= sheet < len(stack.sheets):
+        return []
+    fp = footprint(sketch, stack.tolerance)
+    out = []
+    for p in stack.parts:
+        g = p.footprints.get(sheet)
+        if g is not None and g.intersection(fp).area > 0.5:
+            out.append(p.name)
+    return out
+
+
+# -- laying out the parts -------------------------------------------------------------
+
+
+@dataclass
+class _Planned:
+    role: str
+    name: str
+    sketch: object
+    sheets: tuple[int, int]
+    loose: bool
+
+
+class Layout:
+    """The parts a master is about to add, checked together before any is added.
+
+    ``layout.part(role, sketch, sheets)`` plans a part; ``layout.commit()`` checks them all
+    against the work area and the stack's parts, then extrudes them in order, loosens
+    every part planned with ``loose=True`` from everything it touches (``stack.loosen(p)``)
+    and returns role -> Part. The master then welds what must hold together.
+    """
+
+    def __init__(self, stack: Stack, name: str, master: str, at_param: str = "at"):
+        self.stack = stack
+        self.name = name
+        self.master = master
+        self.at_param = at_param
+        self.planned: list[_Planned] = []
+
+    def part(self, role: str, sketch, sheets: tuple[int, int], *, main: bool = False, loose: bool = True) -> None:
+        name = self.name if main else f"{self.name}.{role}"
+        self.planned.append(_Planned(role, name, sketch, sheets, loose))
+
+    def commit(self) -> dict[str, object]:
+        self._check_inside()
+        self._check_overlaps()
+        parts = {}
+        for p in self.planned:
+            parts[p.role] = self.stack.extrude(p.sketch, sheets=p.sheets, name=p.name)
+        for p in self.planned:
+            if p.loose:
+                self.stack.loosen(parts[p.role])
+        return parts
+
+    def _check_inside(self) -> None:
+        w, h = self.stack.width, self.stack.height
+        for p in self.planned:
+            bb = p.sketch.bounding_box()
+            over = {
+                "left": -bb.min.X,
+                "right": bb.max.X - w,
+                "down": -bb.min.Y,
+                "up": bb.max.Y - h,
+            }
+            side, by = max(over.items(), key=lambda kv: kv[1])
+            if by > 1e-6:
+                move = {"left": "right", "right": "left", "down": "up", "up": "down"}[side]
+                raise PlacementError(
+                    f"{self.master} '{self.name}': its part '{p.name}' reaches {by:.1f} mm past the "
+                    f"{'left' if side == 'left' else 'right' if side == 'right' else 'bottom' if side == 'down' else 'top'}"
+                    f" edge of the {w:g} x {h:g} mm work area: move {self.at_param} at least {by:.1f} mm {move}"
+                    f" (or make the master smaller)"
+                )
+
+    def _check_overlaps(self) -> None:
+        tol = self.stack.tolerance
+        mine = [(p, footprint(p.sketch, tol).buffer(-CHECK_INSET)) for p in self.planned]
+        for i, (p, fp) in enumerate(mine):
+            for q, fq in mine[:i]:
+                if _share_sheets(p.sheets, q.sheets) and fp.intersection(fq).area > 1e-3:
+                    raise PlacementError(  # pragma: no cover - a master's own layout bug
+                        f"{self.master} '{self.name}': its parts '{q.name}' and '{p.name}' overlap"
+                    )
+            for other in self.stack.parts:
+                for sheet in range(p.sheets[0], p.sheets[1] + 1):
+                    g = other.footprints.get(sheet)
+                    if g is None:
+                        continue
+                    shared = g.intersection(fp)
+                    if shared.area > 1e-3:
+                        c = shared.representative_point()
+                        raise PlacementError(
+                            f"{self.master} '{self.name}': its part '{p.name}' would overlap part "
+                            f"'{other.name}' in sheet {sheet} at ({c.x:.1f}, {c.y:.1f}): place the master "
+                            f"before that part and extrude the part from `outline - master.clearance`, "
+                            f"or move {self.at_param}"
+                        )
+
+
+def _share_sheets(a: tuple[int, int], b: tuple[int, int]) -> bool:
+    return a[0] <= b[1] and b[0] <= a[1]
+
+
+# -- 2D helpers -------------------------------------------------------------------------
+
+
+def footprint(sketch, tolerance: float = 0.01):
+    """A build123d Sketch/Face as a shapely (Multi)Polygon, edges discretised to ``tolerance``."""
+    from shapely.geometry import Polygon
+    from shapely.ops import unary_union
+
+    polys = []
+    for face in sketch.faces():
+        outer = [(v.X, v.Y) for v in face.outer_wire().positions(deflection=tolerance)]
+        holes = [[(v.X, v.Y) for v in w.positions(deflection=tolerance)] for w in face.inner_wires()]
+        polys.append(Polygon(outer, holes).buffer(0))
+    return unary_union(polys)
+
+
+def place(sketch, at: Point, angle: float = 0.0):
+    """``sketch`` (drawn about the origin) rotated by ``angle`` degrees, then moved to ``at``."""
+    from build123d import Pos, Rot
+
+    return Pos(at[0], at[1]) * (Rot(Z=angle) * sketch if angle else sketch)
+
+
+def polar(at: Point, radius: float, angle: float) -> Point:
+    """The point ``radius`` mm from ``at`` in the direction ``angle`` (degrees, counterclockwise from +x)."""
+    a = math.radians(angle)
+    return (at[0] + radius * math.cos(a), at[1] + radius * math.sin(a))
+
+
+def names_of(stack: Stack, refs: Sequence) -> list[str]:
+    return [stack.part(r).name for r in refs]
