@@ -347,5 +347,16 @@ def polar(at: Point, radius: float, angle: float) -> Point:
     return (at[0] + radius * math.cos(a), at[1] + radius * math.sin(a))
 
 
+def stadium(a: Point, b: Point, radius: float):
+    """A bar with round ends of ``radius`` from point ``a`` to point ``b`` (a link, a lever)."""
+    from build123d import Circle, Pos, Rectangle, Rot
+
+    length = math.dist(a, b)
+    angle = math.degrees(math.atan2(b[1] - a[1], b[0] - a[0]))
+    mid = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
+    body = Pos(*mid) * Rot(Z=angle) * Rectangle(length, 2 * radius)
+    return body + Pos(*a) * Circle(radius) + Pos(*b) * Circle(radius)
+
+
 def names_of(stack: Stack, refs: Sequence) -> list[str]:
     return [stack.part(r).name for r in refs]

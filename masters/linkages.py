@@ -39,23 +39,13 @@ from .base import (
     point,
     polar,
     span,
+    stadium,
 )
 
 CLEAR = 1.0
 """mm between the crank pin's boss and the bearing's cover as it passes."""
 BOSS_RIM = 2.0
 """mm the boss under the crank pin reaches beyond the pin."""
-
-
-def _bar(a, b, radius: float):
-    """A bar with round ends of ``radius`` from point ``a`` to point ``b`` (a stadium)."""
-    from build123d import Circle, Pos, Rectangle, Rot
-
-    length = math.dist(a, b)
-    angle = math.degrees(math.atan2(b[1] - a[1], b[0] - a[0]))
-    mid = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
-    body = Pos(*mid) * Rot(Z=angle) * Rectangle(length, 2 * radius)
-    return body + Pos(*a) * Circle(radius) + Pos(*b) * Circle(radius)
 
 
 @dataclass(kw_only=True)
@@ -152,8 +142,8 @@ def crank_and_link(
     bearing = axle_with_cover(stack, center, radius=ra, sheets=s, below=below, cover_size=2 * cover,
                               name=f"{name}.bearing", kerf=k)
     layout = Layout(stack, name, master)
-    layout.part("arm", _bar(center, pin_at, aw / 2) - bearing.clearance, (s, s), main=True)
-    link = _bar(pin_at, end_at, lw / 2) - Pos(*pin_at) * Circle(rp)
+    layout.part("arm", stadium(center, pin_at, aw / 2) - bearing.clearance, (s, s), main=True)
+    link = stadium(pin_at, end_at, lw / 2) - Pos(*pin_at) * Circle(rp)
     if hole:
         link = link - Pos(*end_at) * Circle(hole)
     layout.part("boss", Pos(*pin_at) * Circle(boss), (s + 1, s + 1))

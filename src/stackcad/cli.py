@@ -113,6 +113,7 @@ def _report(job, outcome) -> str:
 
 
 from .cli_calibrate import calibrate as _calibrate; main.add_command(_calibrate)  # noqa: E402, E702
+from .cli_masters import masters as _masters; main.add_command(_masters)  # noqa: E402, E702
 
 if __name__ == "__main__":  # pragma: no cover
     main()
