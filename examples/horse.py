@@ -15,27 +15,25 @@ on and cut the horse.
     stackcad build examples/horse.py -o out/horse
 """
 
-from bd_warehouse.gear import SpurGearPlan
 from build123d import Circle, Polygon, Pos, Rectangle, RectangleRounded
 
 from stackcad import Stack
+from stackcad.masters import axle_with_cover, gear_pair
 
 stack = Stack(sheets=3, thickness=3.0, size=(150, 120), name="horse")
 
-# the gears: module 2, 18 and 12 teeth, a little play at the mesh
-MODULE, TEETH_A, TEETH_B, PLAY = 2.0, 18, 12, 0.4
-A = (55.0, 55.0)
-B = (A[0] + MODULE * (TEETH_A + TEETH_B) / 2 + PLAY, A[1])
-gears = {
-    # name: (centre, teeth, axle radius, cap radius, window radius, knob radius)
-    "a": (A, TEETH_A, 3.0, 6.0, 13.0, 2.8),
-    "b": (B, TEETH_B, 2.5, 4.5, 8.5, 1.7),
-}
+# the gears: module 2, 18 and 12 teeth, meshing with the backlash the kerf needs
+MODULE, A = 2.0, (55.0, 55.0)
+KNOBS = {"driver": 2.8, "driven": 1.7}  # knob radius on each gear
+WINDOWS = {"driver": 13.0, "driven": 8.5}  # radius of the window in the horse over each gear
+COVERS = {"driver": 6.0, "driven": 4.5}  # radius of each axle's cover, inside its window
+pair = gear_pair(stack, A, module=MODULE, teeth=(18, 12), sheets=1, bores=(3.0, 2.5), name="gear")
+B = pair.driven.center
 
 # sheet 0: the stand, and sheet 1: the gearbox wall around both gears
 stand = Pos(67, 55) * RectangleRounded(78, 54, 8)
-chamber = Pos(*A) * Circle(MODULE * TEETH_A / 2 + MODULE + 1.5) + Pos(*B) * Circle(MODULE * TEETH_B / 2 + MODULE + 1.5)
-chamber += Pos((A[0] + B[0]) / 2, A[1]) * Rectangle(B[0] - A[0], 2 * (MODULE * TEETH_B / 2 + MODULE + 1.5))
+ra, rb = pair.driver.addendum_radius + 1.5, pair.driven.addendum_radius + 1.5
+chamber = Pos(*A) * Circle(ra) + Pos(*B) * Circle(rb) + Pos((A[0] + B[0]) / 2, A[1]) * Rectangle(B[0] - A[0], 2 * rb)
 stack.extrude(stand, sheets=0, name="stand")
 stack.extrude(stand - chamber, sheets=1, name="wall")
 
@@ -52,21 +50,15 @@ for x in (30, 44, 90, 104):
     horse += Pos(x, 14) * Rectangle(8, 24)  # legs
     horse += Pos(x + 1, 4) * RectangleRounded(11, 6, 2)  # hooves
 horse -= Pos(134, 99) * Circle(2.2)  # eye
-for centre, teeth, axle, cap, window, knob in gears.values():
-    horse -= Pos(*centre) * Circle(window)
+for gear in (pair.driver, pair.driven):
+    horse -= Pos(*gear.center) * Circle(WINDOWS[gear.name.split(".")[-1]])
 stack.extrude(horse, sheets=2, name="horse")
 
-for name, (centre, teeth, axle, cap, window, knob) in gears.items():
-    # the gear turns on an axle welded to the stand below and to a cap in the horse above
-    # (stackcad.masters' gears and axle_with_cover were not ready yet: built by hand here)
-    # the small gear turns half a tooth so that its gaps face the big gear's teeth
-    turn = 180 / teeth if name == "b" else 0
-    outline = Pos(*centre) * SpurGearPlan(module=MODULE, tooth_count=teeth, pressure_angle=20, rotation=turn)
-    hole = Pos(*centre) * Circle(axle)
-    gear = stack.extrude(outline - hole, sheets=1, name=f"gear_{name}")
-    stack.extrude(hole, sheets=1, name=f"axle_{name}")
-    stack.extrude(Pos(*centre) * Circle(cap), sheets=2, name=f"cap_{name}")
-    # a knob on the gear, riding in the window between the cap and the horse
-    handle = stack.extrude(Pos(centre[0], centre[1] + (cap + window) / 2) * Circle(knob), sheets=2, name=f"knob_{name}")
-    stack.loosen(gear)
-    stack.weld(gear, handle)
+for role, gear in (("driver", pair.driver), ("driven", pair.driven)):
+    # each gear turns on the paper's axle with cover: welded to the stand below, its cover
+    # a disc in the middle of the window in the horse
+    axle_with_cover(stack, gear, cover_size=2 * COVERS[role], name=f"axle_{role}")
+    # a knob on the gear, riding in the window between the cover and the horse
+    x, y = gear.center
+    knob = stack.extrude(Pos(x, y + (COVERS[role] + WINDOWS[role]) / 2) * Circle(KNOBS[role]), sheets=2, name=f"knob_{role}")
+    stack.weld(pair.parts[role], knob)

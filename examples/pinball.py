@@ -3,10 +3,10 @@
 Three 3 mm sheets on a 120 x 188 mm table with an arched top. Sheet 0 is the playfield;
 sheets 1-2 its rim, the plunger lane's wall, the inlane guides, two slingshots and three
 bumpers, all welded to it. Loose in sheet 1: two flippers, each turning on an axle under
-a cover (the scissors' pivot), and the plunger in its lane: a head with a grip on top
-(sheet 2) and a meander spring, cut in one piece with the head, whose foot stops 1 mm
-short of the rim. Pull the grip down until the spring presses on the rim, let go, and it
-shoots the ball up the lane.
+a cover (the paper's axle with cover), and the plunger in its lane: a head with a grip
+on top (sheet 2) and a flexure spring, cut in one piece with the head, whose foot stops
+1 mm short of the rim. Pull the grip down until the spring presses on the rim, let go,
+and it shoots the ball up the lane. Both mechanisms are stackcad.masters.
 
 The rim stands 1.5 mm in from the playfield's edge, the spring does not touch the rim,
 and every corner is rounded or wider than 60 degrees: the planner handles these cases
@@ -20,6 +20,7 @@ import math
 from build123d import Circle, Polygon, Pos, Rectangle, Rot, fillet
 
 from stackcad import Stack
+from stackcad.masters import axle_with_cover, flexure_spring
 
 stack = Stack(sheets=3, thickness=3.0, size=(130, 192), name="pinball")
 
@@ -51,30 +52,22 @@ for i, (x, y) in enumerate(((42, 145), (65, 162), (86, 140))):
     stack.extrude(Pos(x, y) * Circle(6), sheets=1, name=f"bumper_{i}")
     stack.extrude(Pos(x, y) * Circle(4), sheets=2, name=f"bumper_{i}_cap")
 
-# the flippers: a hub on an axle welded to the playfield, a cover above (stackcad.masters'
-# axle_with_cover was not ready yet: built by hand, as in examples/scissors.py)
+# the flippers: each turns on the paper's axle with cover, welded to the playfield below
+# and to its cover above (circle weld only: a spiral would sever the axle in sheet 1)
 for side, pivot, angle in (("left", (30, 48), -25), ("right", (80, 48), 205)):
     tip = (pivot[0] + 22 * math.cos(math.radians(angle)), pivot[1] + 22 * math.sin(math.radians(angle)))
     bar = Pos((pivot[0] + tip[0]) / 2, (pivot[1] + tip[1]) / 2) * Rot(0, 0, angle) * Rectangle(22, 6)
-    flipper = Pos(*pivot) * Circle(5.5) + bar + Pos(*tip) * Circle(3)
-    axle = Pos(*pivot) * Circle(2)
-    stack.loosen(stack.extrude(flipper - axle, sheets=1, name=f"flipper_{side}"))
-    stack.extrude(axle, sheets=1, name=f"axle_{side}")
-    stack.extrude(Pos(*pivot) * Circle(4.5), sheets=2, name=f"cover_{side}")
+    axle = axle_with_cover(stack, pivot, radius=2, sheets=1, cover_size=9, spiral=False, name=f"axle_{side}")
+    axle.host(Pos(*pivot) * Circle(5.5) + bar + Pos(*tip) * Circle(3), name=f"flipper_{side}")
 
-# the plunger: a head with a grip, and a meander spring hanging from it to just above the
-# rim (stackcad.masters' flexure spring was not ready yet: built by hand)
-HEAD_Y, FOOT_Y = 58.0, 27.5  # the head's bottom; the spring's foot, 1 mm above the rim
-BAR, X0, X1 = 1.2, 106.0, 116.5  # the spring's bars: thickness, ends
-plunger = box(105, HEAD_Y, 117.5, HEAD_Y + 8)
-bars = 10
-pitch = (HEAD_Y - FOOT_Y - BAR) / (bars - 1)
-for k in range(bars):
-    y = FOOT_Y + k * pitch
-    plunger += box(X0, y, X1, y + BAR)
-    x = X0 if k % 2 else X1 - BAR  # connectors on alternate ends
-    plunger += box(x, y, x + BAR, y + pitch + BAR)
-plunger = stack.extrude(plunger, sheets=1, name="plunger")
-grip = stack.extrude(box(106.5, HEAD_Y + 1.5, 116, HEAD_Y + 6.5), sheets=2, name="plunger_grip")
-stack.loosen(plunger)  # from everything it touches...
-stack.weld(plunger, grip)  # ...but its own grip
+# the plunger: a head with a grip, pushed back by a flexure spring whose anchor pad is a
+# foot standing 1 mm above the rim. The whole plunger is loose, so nothing under it needs
+# cutting away; pull the grip and the foot meets the rim, let go and the spring fires.
+# 14 beams of 0.9 mm: 0.42 N/mm over 4.5 mm of travel (spring.stiffness, .max_travel).
+spring = flexure_spring(stack, (111.25, 27.5), sheet=1, angle=90, beams=14, span=11.5, width=0.9, gap=1.0, name="plunger")
+head_y = spring.end[1]
+head = stack.extrude(box(105, head_y, 117.5, head_y + 8), sheets=1, name="plunger_head")
+grip = stack.extrude(box(106.5, head_y + 2, 116, head_y + 6.5), sheets=2, name="plunger_grip")
+stack.loosen(spring.parts["spring"])  # free of the playfield...
+stack.loosen(head)
+stack.weld(head, spring.parts["spring"], grip)  # ...but one piece with its head and grip

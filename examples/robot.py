@@ -3,8 +3,9 @@
 Three 3 mm sheets. Sheet 0 is the robot's silhouette: antenna, head, neck, torso, legs
 and feet. Sheet 1 adds the face plate, the chest panel, the feet's toe caps and the two
 arms; sheet 2 the eyes, the mouth, the chest's display and buttons, and a cover on each
-shoulder. Each arm turns on an axle welded to the torso below and to its cover above,
-like the scissors' pivot: the arms are loose, everything else is one welded body.
+shoulder. Each arm turns on the paper's axle with cover (``stackcad.masters``), welded
+to the torso below and to its cover above: the arms are loose, everything else is one
+welded body.
 
 The paper's robot is a plain pyramid (no heals); these arms need one heal each, where the
 axle's cut passes through the shoulder cover. Each arm is cut lying on the torso, inside
@@ -17,6 +18,7 @@ outline in sheet 0, and that cut could only be healed with the arms on top (two 
 from build123d import Circle, Pos, Rectangle, RectangleRounded
 
 from stackcad import Stack
+from stackcad.masters import axle_with_cover
 
 stack = Stack(sheets=3, thickness=3.0, size=(110, 140), name="robot")
 X = 55.0  # the robot's axis of symmetry
@@ -46,15 +48,15 @@ stack.extrude(Pos(X, 57) * RectangleRounded(32, 34, 3), sheets=1, name="chest")
 for x in pair(12):
     stack.extrude(Pos(x + (x - X) * 0.15, 10) * RectangleRounded(18, 6, 2), sheets=1, name=f"toe_{x:.0f}")
 
-# sheet 1: the arms, hanging from the shoulders along the torso's sides, and their pivots
-PIVOT_Y, AXLE, HUB = 72.0, 2.5, 6.0
+# sheet 1: the arms, hanging from the shoulders along the torso's sides, each turning on
+# the paper's axle with cover: the axle is welded to the torso below and to the cover above.
+# These axles are small, so they are welded along their circle only: the paper's spiral
+# weld (spiral=True) would also cut through the axle in sheet 1, which cannot be healed there.
+PIVOT_Y = 72.0
 for side, x in zip(("left", "right"), pair(23)):
-    pivot = Pos(x, PIVOT_Y) * Circle(AXLE)
-    arm = Pos(x, PIVOT_Y) * Circle(HUB) + Pos(x, 54) * Rectangle(10, 36)  # shoulder and arm
-    arm -= Pos(x, 36.5) * Rectangle(4, 5)  # the claw
-    stack.loosen(stack.extrude(arm - pivot, sheets=1, name=f"{side}_arm"))
-    stack.extrude(pivot, sheets=1, name=f"{side}_axle")
-    stack.extrude(Pos(x, PIVOT_Y) * Circle(4.5), sheets=2, name=f"{side}_shoulder")
+    shoulder = axle_with_cover(stack, (x, PIVOT_Y), radius=2.5, sheets=1, cover_size=9, spiral=False, name=f"{side}_axle")
+    arm = Pos(x, PIVOT_Y) * Circle(6) + Pos(x, 54) * Rectangle(10, 36)  # shoulder and arm
+    shoulder.host(arm - Pos(x, 36.5) * Rectangle(4, 5), name=f"{side}_arm")  # with a claw; loose
 
 # sheet 2: eyes, mouth, display and buttons
 for x in pair(8):

@@ -78,14 +78,15 @@ def test_example_report_has_time_and_verdict(compiled, name):
         ("scissors", {"top_blade"}),
         ("pinball", {"flipper_left", "flipper_right", "plunger"}),
         ("robot", {"left_arm", "right_arm"}),
-        ("horse", {"gear_a", "gear_b"}),
+        ("horse", {"gear.driver", "gear.driven"}),
         ("air_hockey", {"puck", "mallet_0", "mallet_1"}),
         ("campus", set()),
     ],
 )
 def test_moving_parts_come_out_loose(compiled, name, loose):
     c = compiled(name)
-    assert set(c.job.bodies) - {c.stack.bodies[0].name} == loose
+    frame = max(c.job.bodies, key=lambda b: len(c.job.bodies[b]))  # the body everything else sits in
+    assert set(c.job.bodies) - {frame} == loose
     pieces = {c.outcome.piece_of(b).index for b in c.job.bodies}
     assert len(pieces) == len(c.job.bodies)
 
@@ -111,7 +112,7 @@ def test_horse_needs_two_stages_for_the_surplus_between_its_gears(compiled):
     text = second.instructions.lower()
     assert "remove" in text and "sheet 1" in text
     # the gears and their knobs come out as two pieces that turn on the stand's axles
-    for gear in ("gear_a", "gear_b"):
+    for gear in ("gear.driver", "gear.driven"):
         assert set(c.outcome.piece_of(gear).sheets) == {1, 2}
     assert "stage 2" in c.job.report()
 
@@ -119,7 +120,7 @@ def test_horse_needs_two_stages_for_the_surplus_between_its_gears(compiled):
 def test_gears_mesh_without_touching(compiled):
     c = compiled("horse")
     gears = c.stack.sheet_map(1)
-    a, b = gears.geometry("gear_a"), gears.geometry("gear_b")
+    a, b = gears.geometry("gear.driver"), gears.geometry("gear.driven")
     assert 0 < a.distance(b) < 1.0  # close enough to mesh, apart enough to turn
 
 

@@ -157,7 +157,7 @@ def figure(obj, *, toolpaths: bool | None = None, view: View | None = None):
         tp = _Toolpaths(d)
         tw, th = tp.extent()
         # the panel's height at the width left beside its legend, capped so tall stacks stay short
-        heights.append(min(th / tw * (_WIDTH_IN - _LEGEND_IN), 0.45 * _WIDTH_IN * max(1, tp.n ** 0.5)) + 0.4)
+        heights.append(min(th / tw * (_WIDTH_IN - _LEGEND_IN), 0.55 * _WIDTH_IN * max(1, tp.n ** 0.5)) + 0.4)
     total = sum(heights) + 0.8
     fig = Figure(figsize=(_WIDTH_IN, total))
     fig.patch.set_facecolor("white")
