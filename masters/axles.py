@@ -277,7 +277,7 @@ def _pivot(cls, stack, master, name, default, roles, center, r, k, sheets, *, be
 
     lo, hi = sheets
     pin = place(Circle(r), center)
-    fixed = [] if isinstance(below, tuple) and not below else _fixed_below(stack, below, pin, lo - 1, center, master)
+    fixed = [] if isinstance(below, tuple) and not below else _fixed_below(stack, below, pin, lo - 1, center, master, default)
     name = free_name(stack, name, default, roles[1:], master)
     layout = Layout(stack, name, master)
     layout.part(roles[0], pin, sheets, main=True)
@@ -306,13 +306,13 @@ def _pivot(cls, stack, master, name, default, roles, center, r, k, sheets, *, be
     )
 
 
-def _fixed_below(stack: Stack, below, pin, sheet: int, center, master: str) -> list[str]:
+def _fixed_below(stack: Stack, below, pin, sheet: int, center, master: str, noun: str) -> list[str]:
     """Names of the parts the pin welds to: ``below`` as given (checked), or those found under it."""
     if below is None:
         found = parts_at(stack, pin, sheet)
         if not found:
             raise PlacementError(
-                f"{master}: nothing in sheet {sheet} under the pin at ({center[0]:.1f}, {center[1]:.1f}) "
+                f"{master}: nothing in sheet {sheet} under the {noun} at ({center[0]:.1f}, {center[1]:.1f}) "
                 f"to fix it to: extrude the part below first, pass below=<part>, or pass below=() and add "
                 f"it later with .host(sketch, sheets={sheet})"
             )
@@ -323,7 +323,7 @@ def _fixed_below(stack: Stack, below, pin, sheet: int, center, master: str) -> l
     for n in names:
         if n not in under:
             raise ParameterError(
-                f"{master}: below={n!r} has no material in sheet {sheet} under the pin at "
+                f"{master}: below={n!r} has no material in sheet {sheet} under the {noun} at "
                 f"({center[0]:.1f}, {center[1]:.1f}): move the master onto it, or name the part that is there"
             )
     return names
