@@ -1,6 +1,6 @@
 """A pinball table with a spring-loaded plunger (LaserStacker, Figure 1a: 10 min).
 
-Three 3 mm sheets on a 120 x 188 mm table with an arched top. Sheet 0 is the playfield;
+Three 3 mm sheets on a 120 x 170 mm table with an arched top. Sheet 0 is the playfield;
 sheets 1-2 its rim, the plunger lane's wall, the inlane guides, two slingshots and three
 bumpers, all welded to it. Loose in sheet 1: two flippers, each turning on an axle under
 a cover (the paper's axle with cover), and the plunger in its lane: a head with a grip
