@@ -93,6 +93,23 @@ def render(stack: Stack, path: str | Path, *, title: str | None = None, notes: l
     return path
 
 
+def derived(placed, limit: int = 8) -> list[str]:
+    """``name = value`` for a placed master's derived numbers (its dataclass fields), for captions."""
+    from dataclasses import fields
+
+    skip = {"stack", "name", "center", "sheets", "parts", "keepouts"}
+    out = []
+    for f in fields(placed):
+        value = getattr(placed, f.name)
+        if f.name in skip or isinstance(value, bool):
+            continue
+        if isinstance(value, float):
+            out.append(f"{f.name} = {value:.3f}")
+        elif isinstance(value, int):
+            out.append(f"{f.name} = {value}")
+    return out[:limit]
+
+
 def _mpath(polygon, MPath):
     """A shapely polygon (with holes) as a matplotlib Path."""
     verts, codes = [], []

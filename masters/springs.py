@@ -14,7 +14,8 @@ Design rules:
   The connectors and pads are taken as rigid, so the estimate is on the stiff side (about
   10-20 % for the default proportions).
 - The spring is one part that welds to what it touches: a host frame at the anchor pad's
-  back edge (``spring.host(frame)``), the moving part at the shuttle's front edge.
+  back edge (``spring.host(frame)``), the moving part at the shuttle's front edge. Its
+  pocket (``clearance``) reaches ``max_travel`` ahead of the shuttle.
 - A part welds to every part of its own body it overlaps in the sheet above or below, so
   nothing of the spring's body may lie under or over its beams and shuttle:
   ``spring.keepout(sheet - 1)`` and ``keepout(sheet + 1)`` are that region. Loose parts may
@@ -170,8 +171,8 @@ def flexure_spring(
         kerf: the laser's kerf, mm. Defaults to ``stack.process.kerf`` (0.2).
 
     Returns:
-        Flexure: ``clearance`` is the pocket around it; keep the spring's body out of
-        ``keepout(sheet - 1)`` and ``keepout(sheet + 1)``.
+        Flexure: ``clearance`` is the pocket around it, ``max_travel`` long ahead of the
+        shuttle; keep the spring's body out of ``keepout(sheet - 1)`` and ``keepout(sheet + 1)``.
     """
     from build123d import Pos, Rectangle
 
@@ -189,8 +190,9 @@ def flexure_spring(
     plan = FlexurePlan(n, sp, w, g, pd, stack.sheets[lo].thickness, E, sa)
 
     L, h = plan.length, sp / 2 + g
-    pocket = Pos((L + g) / 2, 0) * Rectangle(L + g, 2 * h)
-    moving = Pos((pd + L + g) / 2, 0) * Rectangle(L + g - pd, 2 * h)
+    ahead = L + max(g, plan.max_travel)  # room for the shuttle to travel forward
+    pocket = Pos(ahead / 2, 0) * Rectangle(ahead, 2 * h)
+    moving = Pos((pd + ahead) / 2, 0) * Rectangle(ahead - pd, 2 * h)
     name = free_name(stack, name, "spring", [], master)
     layout = Layout(stack, name, master)
     layout.part("spring", place(plan.face, origin, angle), (lo, lo), main=True, loose=False)

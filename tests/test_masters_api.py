@@ -230,3 +230,37 @@ def test_cli_show_errors():
     assert result.exit_code == 2 and "no master called 'nope'" in result.output
     result = CliRunner().invoke(main, ["masters", "show", "spur_gear", "-o", "x.svg", "-p", "colour=3"])
     assert result.exit_code == 2 and "not a parameter" in result.output
+
+
+# -- the docs ---------------------------------------------------------------------------
+
+DOCS = Path(__file__).resolve().parent.parent / "docs"
+
+
+def test_docs_show_every_master_with_its_preview_and_parameters():
+    text = (DOCS / "masters.md").read_text()
+    for m in catalogue():
+        assert (DOCS / "masters" / f"{m.name}.svg").is_file(), f"run scripts/render_masters.py for {m.name}"
+        assert f"](masters/{m.name}.svg)" in text
+        section = text.split(f"### `{m.name}`", 1)[1].split("### ", 1)[0]
+        for p in m.parameters(hidden={"stack"}):
+            assert f"| `{p.name}` |" in section, f"docs/masters.md: {m.name} lacks {p.name}: rerun the script"
+
+
+def test_docs_example_runs():
+    text = (DOCS / "masters.md").read_text()
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(code, "docs/masters.md", "exec"), {})
+
+
+def test_package_docstring_example_runs():
+    doc = masters.__doc__
+    lines = []
+    for line in doc.split("::\n\n", 1)[1].splitlines():
+        if line.strip() and not line.startswith("    "):
+            break
+        lines.append(line[4:])
+    code = "\n".join(lines)
+    ns: dict = {}
+    exec(compile(code, "stackcad.masters.__doc__", "exec"), ns)
+    assert ns["stack"].compile().verify().ok

@@ -72,12 +72,12 @@ def show(name, output, params):
     """Draw NAME's example stack: a top view of each sheet, its parts coloured by body."""
     from .masters import catalogue as _  # noqa: F401  (loads the masters before parsing)
     from .masters.catalogue import master
-    from .masters.render import render
+    from .masters.render import derived, render
 
     entry = master(name)
     values = _parse(params, {p.name for p in entry.parameters(hidden={"stack"})})
     stack, placed = entry.example(**values)
-    notes = _notes(placed)
+    notes = derived(placed)
     render(stack, output, title=f"{entry.name}: {entry.summary}", notes=notes)
     click.echo(f"wrote {output}")
     for line in notes:
@@ -100,20 +100,3 @@ def _parse(params, known: set[str]) -> dict:
         except (ValueError, SyntaxError):
             values[key] = text  # a bare word: a string such as cover=square
     return values
-
-
-def _notes(placed) -> list[str]:
-    """The derived dimensions of a placed master worth printing (numbers only)."""
-    from dataclasses import fields
-
-    skip = {"stack", "name", "center", "sheets", "parts", "keepouts"}
-    out = []
-    for f in fields(placed):
-        value = getattr(placed, f.name)
-        if f.name in skip or isinstance(value, bool):
-            continue
-        if isinstance(value, float):
-            out.append(f"{f.name} = {value:.3f}")
-        elif isinstance(value, int):
-            out.append(f"{f.name} = {value}")
-    return out[:8]
