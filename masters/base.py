@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Iterable, Sequence, Union
+from typing import Iterable, Union
 
 from stackcad import Stack, StackError
 
@@ -258,9 +258,14 @@ class Layout:
         name = self.name if main else f"{self.name}.{role}"
         self.planned.append(_Planned(role, name, sketch, sheets, loose))
 
-    def commit(self) -> dict[str, object]:
+    def check(self) -> None:
+        """PlacementError if a planned part leaves the work area or overlaps a part on the stack."""
         self._check_inside()
         self._check_overlaps()
+
+    def commit(self) -> dict[str, object]:
+        """Check, then extrude every planned part (loosening the loose ones); role -> Part."""
+        self.check()
         parts = {}
         for p in self.planned:
             parts[p.role] = self.stack.extrude(p.sketch, sheets=p.sheets, name=p.name)
@@ -273,20 +278,19 @@ class Layout:
         w, h = self.stack.width, self.stack.height
         for p in self.planned:
             bb = p.sketch.bounding_box()
-            over = {
-                "left": -bb.min.X,
-                "right": bb.max.X - w,
-                "down": -bb.min.Y,
-                "up": bb.max.Y - h,
-            }
-            side, by = max(over.items(), key=lambda kv: kv[1])
+            # (how far past the edge, which edge, which way to move)
+            over = [
+                (-bb.min.X, "left", "right"),
+                (bb.max.X - w, "right", "left"),
+                (-bb.min.Y, "bottom", "up"),
+                (bb.max.Y - h, "top", "down"),
+            ]
+            by, edge, move = max(over)
             if by > 1e-6:
-                move = {"left": "right", "right": "left", "down": "up", "up": "down"}[side]
                 raise PlacementError(
-                    f"{self.master} '{self.name}': its part '{p.name}' reaches {by:.1f} mm past the "
-                    f"{'left' if side == 'left' else 'right' if side == 'right' else 'bottom' if side == 'down' else 'top'}"
-                    f" edge of the {w:g} x {h:g} mm work area: move {self.at_param} at least {by:.1f} mm {move}"
-                    f" (or make the master smaller)"
+                    f"{self.master} '{self.name}': its part '{p.name}' reaches {by:.1f} mm past the {edge} edge "
+                    f"of the {w:g} x {h:g} mm work area: move {self.at_param} at least {by:.1f} mm {move} "
+                    f"(or make the master smaller)"
                 )
 
     def _check_overlaps(self) -> None:
@@ -356,7 +360,3 @@ def stadium(a: Point, b: Point, radius: float):
     mid = ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2)
     body = Pos(*mid) * Rot(Z=angle) * Rectangle(length, 2 * radius)
     return body + Pos(*a) * Circle(radius) + Pos(*b) * Circle(radius)
-
-
-def names_of(stack: Stack, refs: Sequence) -> list[str]:
-    return [stack.part(r).name for r in refs]

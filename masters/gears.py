@@ -133,17 +133,13 @@ class GearPlan:
 
     def tooth_thickness_at(self, radius: float) -> float:
         """Circular tooth thickness (mm) at ``radius`` (between the base and tip circles) by the involute formula."""
-        a_p = math.radians(self.pressure_angle)
-        a_r = math.acos(min(1.0, self.base_radius / radius))
-        return radius * (self.tooth_thickness / self.pitch_radius + 2 * involute(a_p) - 2 * involute(a_r))
+        return _thickness(self.tooth_thickness, self.pitch_radius, self.base_radius, self.pressure_angle, radius)
 
     def _max_backlash(self) -> float:
-        b, self.backlash = self.backlash, 0.0
-        self.tooth_thickness = math.pi * self.module / 2
-        full = self.tooth_thickness_at(self.addendum_radius)
-        self.backlash = b
-        self.tooth_thickness = math.pi * self.module / 2 - b
-        return 0.9 * full * self.pitch_radius / self.addendum_radius
+        """The backlash at which the tip is 0.1 module thick."""
+        full = _thickness(math.pi * self.module / 2, self.pitch_radius, self.base_radius, self.pressure_angle,
+                          self.addendum_radius)
+        return (full - 0.1 * self.module) * self.pitch_radius / self.addendum_radius
 
     def _thinned(self, plan):
         """Rebuild ``plan``'s outline with each flank turned towards its tooth's middle."""
@@ -183,6 +179,13 @@ class GearPlan:
             edges.append(arc(up_root, next_root, self.root_radius, (k + 0.5) * step))
         face = Face(Wire(edges))
         return -face if face.normal_at().Z < 0 else face
+
+
+def _thickness(pitch_thickness: float, pitch_radius: float, base_radius: float, pressure_angle: float,
+               radius: float) -> float:
+    """s(r) = r (s_p / r_p + 2 inv(alpha) - 2 inv(acos(r_b / r))): an involute tooth's thickness at ``radius``."""
+    a_r = math.acos(min(1.0, base_radius / radius))
+    return radius * (pitch_thickness / pitch_radius + 2 * involute(math.radians(pressure_angle)) - 2 * involute(a_r))
 
 
 def check_gear(module: float, teeth: int, pressure_angle: float, master: str) -> None:
@@ -276,7 +279,7 @@ def spur_gear(
     layout = Layout(stack, name, master)
     plan = lay_gear(layout, "gear", spec, point(at, master), rotation, main=True)
     parts = layout.commit()
-    return gear_result(stack, name, parts, "gear", spec, plan, point(at, master), rotation, frame_gap, master)
+    return gear_result(stack, name, parts, spec, plan, point(at, master), rotation, frame_gap, master)
 
 
 @dataclass(kw_only=True)
@@ -371,8 +374,8 @@ def gear_pair(
     plan1 = lay_gear(layout, "driver", spec1, c1, rot1)
     plan2 = lay_gear(layout, "driven", spec2, c2, rot2)
     parts = layout.commit()
-    g1 = gear_result(stack, f"{name}.driver", {"gear": parts["driver"]}, "gear", spec1, plan1, c1, rot1, frame_gap, master)
-    g2 = gear_result(stack, f"{name}.driven", {"gear": parts["driven"]}, "gear", spec2, plan2, c2, rot2, frame_gap, master)
+    g1 = gear_result(stack, f"{name}.driver", {"gear": parts["driver"]}, spec1, plan1, c1, rot1, frame_gap, master)
+    g2 = gear_result(stack, f"{name}.driven", {"gear": parts["driven"]}, spec2, plan2, c2, rot2, frame_gap, master)
     keepouts = {s: g1.keepouts[s] + g2.keepouts[s] for s in g1.keepouts}
     return GearPair(
         stack=stack,
@@ -417,7 +420,7 @@ def lay_gear(layout: Layout, role: str, spec: dict, center, rotation: float, mai
     return plan
 
 
-def gear_result(stack, name, parts, role, spec, plan: GearPlan, center, rotation, frame_gap, master) -> SpurGear:
+def gear_result(stack, name, parts, spec, plan: GearPlan, center, rotation, frame_gap, master) -> SpurGear:
     from build123d import Circle
 
     gap = positive("frame_gap", frame_gap, master)

@@ -110,7 +110,9 @@ def crank_and_link(
         kerf: the laser's kerf, mm. Defaults to ``stack.process.kerf`` (0.2).
 
     Returns:
-        CrankAndLink: parts ``arm`` and ``link``; ``clearance`` is the arm's swept disc.
+        CrankAndLink: parts ``arm``, ``boss`` and ``link``; ``clearance`` is the disc the arm
+        sweeps (``keepout`` gives the boss's and the head's); the link's sweep depends on
+        what guides its far end.
     """
     from build123d import Circle, Pos
 
@@ -138,28 +140,33 @@ def crank_and_link(
 
     pin_at = polar(center, t, crank_angle)
     end_at = polar(pin_at, ll, link_angle)
-    name = free_name(stack, name, "crank", ["link", "bearing", "crank_pin"], master)
-    bearing = axle_with_cover(stack, center, radius=ra, sheets=s, below=below, cover_size=2 * cover,
-                              name=f"{name}.bearing", kerf=k)
+    name = free_name(stack, name, "crank", ["link", "boss", "bearing", "crank_pin"], master)
     layout = Layout(stack, name, master)
-    layout.part("arm", stadium(center, pin_at, aw / 2) - bearing.clearance, (s, s), main=True)
+    layout.part("arm", stadium(center, pin_at, aw / 2) - Pos(*center) * Circle(ra), (s, s), main=True)
+    layout.part("boss", Pos(*pin_at) * Circle(boss), (s + 1, s + 1))
     link = stadium(pin_at, end_at, lw / 2) - Pos(*pin_at) * Circle(rp)
     if hole:
         link = link - Pos(*end_at) * Circle(hole)
-    layout.part("boss", Pos(*pin_at) * Circle(boss), (s + 1, s + 1))
     layout.part("link", link, (s + 2, s + 2))
+    layout.check()  # before the bearing goes on, so a misfit leaves the stack as it was
+    bearing = axle_with_cover(stack, center, radius=ra, sheets=s, below=below, cover_size=2 * cover,
+                              name=f"{name}.bearing", kerf=k)
     parts = layout.commit()
     stack.weld(parts["arm"], parts["boss"])
     crank_pin = axle_with_cover(stack, pin_at, radius=rp, sheets=s + 2, below=parts["boss"],
                                 cover_size=2 * (rp + RIM), name=f"{name}.crank_pin", kerf=k)
-    sweep = Pos(*center) * Circle(t + aw / 2 + 1.0)
+    def sweep(radius: float):
+        return Pos(*center) * Circle(t + radius + 1.0)
+
+    # the arm, the boss and the crank pin's head sweep discs; the link's sweep depends on its guide
+    keepouts = {s: sweep(aw / 2), s + 1: sweep(boss), s + 3: sweep(rp + RIM)}
     return CrankAndLink(
         stack=stack,
         name=name,
         center=center,
         sheets=(s, s),
         parts=parts,
-        keepouts={s: sweep},
+        keepouts=keepouts,
         bearing=bearing,
         crank_pin=crank_pin,
         throw=t,

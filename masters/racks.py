@@ -9,7 +9,10 @@ pinion's centre. One pinion turn moves the rack ``pi m z`` mm.
 
 The guide is a rail behind the rack (sharing its back edge: the kerf is the sliding
 clearance) and a cover strip in the sheet above that laps over the rack's back band; the
-rail welds to the parts under it, and to host frames that touch it.
+rail welds to the parts under it, and to host frames that touch it. Rail and cover stop
+short of the rack's ends so no end lies over another. The rack's outline runs partly
+under the cover and partly under open air, so the planner cuts the rack's sheet before
+the cover's sheet is laid on (it adds the stage break itself).
 """
 
 from __future__ import annotations
@@ -210,7 +213,7 @@ def rack_and_pinion(
     parts = layout.commit()
     if guide:
         stack.weld(parts["rail"], parts["cover"])  # the cover is loosened from the rack, not from its rail
-    pinion = gear_result(stack, name, {"gear": parts["pinion"]}, "gear", spec, plan, center, angle - 90, FRAME_GAP, master)
+    pinion = gear_result(stack, name, {"gear": parts["pinion"]}, spec, plan, center, angle - 90, FRAME_GAP, master)
     return RackAndPinion(
         stack=stack,
         name=name,

@@ -70,7 +70,6 @@ def _list() -> None:
               help="Override a parameter of the master (a Python literal), e.g. -p teeth=30. Repeatable.")
 def show(name, output, params):
     """Draw NAME's example stack: a top view of each sheet, its parts coloured by body."""
-    from .masters import catalogue as _  # noqa: F401  (loads the masters before parsing)
     from .masters.catalogue import master
     from .masters.render import derived, render
 
