@@ -25,7 +25,7 @@ from shapely.geometry import box
 from shapely.ops import unary_union
 
 from .errors import BodyError, OverlapError, PartError, SketchError, StackDefinitionError, fmt_point
-from .geometry import polygons
+from .geometry import clean, polygons
 from .process import DEFAULT_PROCESS, Process
 from .sheetmap import Region, SheetMap, WeldRequest
 
@@ -493,13 +493,20 @@ class Stack:
                 if fp is not None:
                     by_body.setdefault(body_of[part.name], []).append(fp)
                     edges.extend(part.edges.get(sheet.index, []))
-            regions = []
-            for body in sorted(by_body):
-                merged = unary_union(by_body[body]).intersection(area)
-                regions += [Region(body, p) for p in polygons(merged)]
-            used = unary_union([r.polygon for r in regions]) if regions else None
+            merged = {body: _join(fps, self.tolerance).intersection(area) for body, fps in by_body.items()}
+            used = unary_union(list(merged.values())) if merged else None
             rest = area.difference(used) if used is not None else area
-            regions += [Region(None, p) for p in polygons(rest) if p.area > TOUCH]
+            surplus = []
+            for p in polygons(rest):
+                if p.buffer(-self.tolerance).is_empty:  # a seam where two outlines' chords disagree
+                    owner = _owner(p, merged)
+                    if owner is not None:
+                        merged[owner] = merged[owner].union(p)
+                        continue
+                if p.area > TOUCH:
+                    surplus.append(p)
+            regions = [Region(body, p) for body in sorted(merged) for p in polygons(merged[body])]
+            regions += [Region(None, p) for p in surplus]
             maps.append(SheetMap(sheet.index, sheet.z, sheet.thickness, self.width, self.height, regions, edges))
         return maps
 
@@ -562,6 +569,24 @@ def _place(geom):
     """The point a message names for an area: its centroid, or a point inside it if that lies outside."""
     c = geom.centroid
     return c if geom.contains(c) else geom.representative_point()
+
+
+def _join(footprints: list, tolerance: float):
+    """One body's footprints as one shape, closing cracks thinner than the chordal tolerance.
+
+    Two parts' arcs along a shared seam are discretised on different chords; a plain union
+    leaves a crack between them that would read as surplus reaching into the body.
+    """
+    if len(footprints) == 1:
+        return footprints[0]
+    grown = unary_union([fp.buffer(tolerance, join_style="mitre") for fp in footprints])
+    return clean(grown.buffer(-tolerance, join_style="mitre"))
+
+
+def _owner(sliver, bodies: dict) -> str | None:
+    """The body a sliver of surplus thinner than the chordal tolerance belongs to, if only one touches it."""
+    touching = {b for b, geom in bodies.items() if sliver.boundary.intersection(geom).length > 0}
+    return touching.pop() if len(touching) == 1 else None
 
 
 def _span(p: Part) -> str:
