@@ -27,14 +27,14 @@ MODULE, A = 2.0, (55.0, 55.0)
 KNOBS = {"driver": 2.8, "driven": 1.7}  # knob radius on each gear
 WINDOWS = {"driver": 13.0, "driven": 8.5}  # radius of the window in the horse over each gear
 COVERS = {"driver": 6.0, "driven": 4.5}  # radius of each axle's cover, inside its window
+
+# sheet 0: the stand; sheet 1: the gears, and the gearbox wall around them
+stand = Pos(67, 55) * RectangleRounded(78, 54, 8)
+stack.extrude(stand, sheets=0, name="stand")
 pair = gear_pair(stack, A, module=MODULE, teeth=(18, 12), sheets=1, bores=(3.0, 2.5), name="gear")
 B = pair.driven.center
-
-# sheet 0: the stand, and sheet 1: the gearbox wall around both gears
-stand = Pos(67, 55) * RectangleRounded(78, 54, 8)
 ra, rb = pair.driver.addendum_radius + 1.5, pair.driven.addendum_radius + 1.5
 chamber = Pos(*A) * Circle(ra) + Pos(*B) * Circle(rb) + Pos((A[0] + B[0]) / 2, A[1]) * Rectangle(B[0] - A[0], 2 * rb)
-stack.extrude(stand, sheets=0, name="stand")
 stack.extrude(stand - chamber, sheets=1, name="wall")
 
 # sheet 2: the horse, body over the gearbox, with a window over each gear

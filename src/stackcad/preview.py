@@ -508,8 +508,9 @@ def _body_label(body: str, parts: dict[str, list[str]]) -> str:
     others = [p for p in parts.get(body, []) if p != body]
     if not others:
         return body
-    if len(others) <= 3:
-        return f"{body} (+ {', '.join(others)})"
+    listed = f"{body} (+ {', '.join(others)})"
+    if len(others) <= 3 and len(listed) <= 44:
+        return listed
     return f"{body} (+ {len(others)} parts)"
 
 
@@ -517,25 +518,35 @@ def _body_label(body: str, parts: dict[str, list[str]]) -> str:
 
 
 class _Toolpaths:
-    """Each stage from above, side by side or one under the other, ops coloured by kind."""
+    """Each stage from above, in a grid (left to right, then down), ops coloured by kind."""
+
+    TARGET = 2.0
+    """Width / height the grid of stages aims at."""
 
     def __init__(self, d: _Design):
         self.d = d
         self.job = d.job
         self.w, self.h = d.sheet_maps[0].width, d.sheet_maps[0].height
         self.n = len(self.job.stages)
-        self.down = self.n * self.w > 2.6 * self.h  # stages side by side unless that makes a long strip
-        self.gap = 0.18 * (self.h if self.down else self.w)
+        self.gap = 0.12 * max(self.w, self.h)
+        self.title = 0.1 * max(self.h, 0.25 * self.w)  # room above each panel for its title
+
+        def misfit(cols: int) -> float:
+            w, h = self._size(cols)
+            return abs(math.log(w / h / self.TARGET))
+
+        self.cols = min(range(1, self.n + 1), key=misfit)
+
+    def _size(self, cols: int) -> tuple[float, float]:
+        rows = -(-self.n // cols)
+        return cols * self.w + (cols - 1) * self.gap, rows * (self.h + self.title) + (rows - 1) * self.gap
 
     def offset(self, s: int) -> tuple[float, float]:
-        if self.down:
-            return 0.0, -s * (self.h + self.gap)
-        return s * (self.w + self.gap), 0.0
+        row, col = divmod(s, self.cols)
+        return col * (self.w + self.gap), -row * (self.h + self.title + self.gap)
 
     def extent(self) -> tuple[float, float]:
-        if self.down:
-            return self.w, self.n * self.h + (self.n - 1) * self.gap + 0.1 * self.h
-        return self.n * self.w + (self.n - 1) * self.gap, self.h * 1.1
+        return self._size(self.cols)
 
     def draw(self, ax, colours: dict[str, str]) -> None:
         from matplotlib.collections import LineCollection, PatchCollection
@@ -564,7 +575,7 @@ class _Toolpaths:
             n_ops = len(job.ops_in(st.index))
             what = f"sheet {st.sheets[0]}" if len(st.sheets) == 1 else f"sheets {st.sheets[0]}-{st.sheets[-1]}"
             ax.text(
-                dx, dy + self.h + 0.03 * max(self.h, self.w * 0.25), f"stage {st.index + 1}: {what}, {n_ops} ops",
+                dx, dy + self.h + 0.25 * self.title, f"stage {st.index + 1}: {what}, {n_ops} ops",
                 fontsize=9, color="#333333", va="bottom", ha="left",
             )
         coll = PatchCollection(backdrop, match_original=True, zorder=1)
@@ -589,16 +600,10 @@ class _Toolpaths:
                 label=f"{kind}: {len(ops)} path{'s' if len(ops) != 1 else ''}, {length:,.0f} mm",
             )
             handles.append(h)
-        x0, y0 = self.offset(self.n - 1) if not self.down else (0.0, self.offset(self.n - 1)[1])
         w_all, h_all = self.extent()
-        top = self.h * 1.1 if self.down else self.h * 1.1
         pad = 0.02 * max(w_all, h_all)
-        if self.down:
-            ax.set_xlim(-pad, self.w + pad)
-            ax.set_ylim(y0 - pad, self.h + 0.1 * self.h + pad)
-        else:
-            ax.set_xlim(-pad, w_all + pad)
-            ax.set_ylim(-pad, top + pad)
+        ax.set_xlim(-pad, w_all + pad)
+        ax.set_ylim(self.h + self.title - h_all - pad, self.h + self.title + pad)
         ax.set_aspect("equal")
         ax.axis("off")
         ax.set_anchor("W")  # the legend follows the panel's right edge
