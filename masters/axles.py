@@ -1,4 +1,4 @@
-"""Rotary joints: the paper's axle with cover, and a pin joint (rivet) for linkages.
+"""Rotary joints: the paper's axle with cover, and a pin joint for linkages.
 
 Design rules (LaserStacker, Figures 2-4 and 10):
 
@@ -11,9 +11,13 @@ Design rules (LaserStacker, Figures 2-4 and 10):
   (``weld_length``, ``holding_force``), and, as in the paper, a spiral cut inside the axle
   welds it again over its whole area (``stack.weld(..., spiral=True)``; ``spiral=False``
   leaves only the circle).
-- A cover overhangs the axle by a rim so the turning part cannot lift off.
-- A pin joint is a rivet: a pin through several sheets with a head below and above, welded
-  into one loose piece; every link on it turns on its own.
+- A cover overhangs the axle by a rim (at least ``MIN_RIM``) so the turning part cannot
+  lift off.
+- A pin joint carries several links, one per sheet, each loose from the pin and from the
+  others; the pin is fixed to the part below, or (``floating=True``) is a rivet with a head
+  below and above that every link turns on.
+- A part in the sheet below that is added later through ``host`` is what the pin is fixed
+  to; a part in the pin's sheets added through ``host`` turns on it.
 """
 
 from __future__ import annotations
@@ -69,11 +73,8 @@ def cover_sketch(cover: CoverLike, size, radius: float, master: str):
             shape = Rectangle(s, s)
         else:
             raise ParameterError(f"{master}: cover={cover!r} is not a cover shape: use 'circle', 'square' or a Sketch")
-    fp = footprint(shape)
-    from shapely.geometry import Point as SPoint
-
-    need = SPoint(0, 0).buffer(radius + MIN_RIM, 256)
-    if not fp.buffer(1e-6).contains(need):
+    need = footprint(Circle(radius + MIN_RIM))
+    if not footprint(shape).buffer(1e-3).contains(need):
         given = f"cover_size={size:g} mm" if isinstance(cover, str) else "the cover sketch"
         raise ParameterError(
             f"{master}: {given} does not cover the axle (diameter {2 * radius:g} mm) with a rim of "

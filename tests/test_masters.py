@@ -157,3 +157,23 @@ def test_crank_link_runs_over_the_bearing_cover(compiled):
     assert stack.body_of(crank.bearing.parts["axle"]).name == stack.body_of("base").name
     assert crank.stroke == pytest.approx(2 * crank.throw)
     assert math.dist(crank.link_end, crank.crank_pin.center) == pytest.approx(crank.link_length)
+
+
+def test_floating_pin_is_a_rivet_every_link_turns_on():
+    from build123d import Pos, Rectangle
+
+    from stackcad import Stack
+    from stackcad.masters import pin_joint
+
+    stack = Stack(sheets=4, thickness=3.0, size=(90, 40))
+    pin = pin_joint(stack, (30, 20), floating=True)
+    a = pin.host(Pos(50, 20) * Rectangle(50, 10), sheets=1, name="a")
+    b = pin.host(Pos(40, 20) * Rectangle(30, 12), sheets=2, name="b")
+    assert set(pin.parts) == {"pin", "head", "head_below"} and pin.below == []
+    outcome = stack.compile().verify()
+    assert outcome.ok, outcome
+    names = {stack.body_of(p).name for p in (a, b, pin.parts["pin"])}
+    assert len(names) == 3
+    for body in names:
+        (piece,) = outcome.pieces_of(body)
+        assert piece.bodies == (body,)
