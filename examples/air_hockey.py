@@ -42,5 +42,5 @@ puck = stack.extrude(Pos(*puck_at) * Circle(10), sheets=1, name="puck")
 stack.loosen(puck)
 for k, at in enumerate(mallets_at):
     mallet = stack.extrude(Pos(*at) * Circle(13), sheets=1, name=f"mallet_{k}")
-    knob = stack.extrude(Pos(*at) * Circle(6), sheets=2, name=f"mallet_{k}_knob")
+    stack.extrude(Pos(*at) * Circle(6), sheets=2, name=f"mallet_{k}_knob")  # welds to its mallet
     stack.loosen(mallet, "floor")

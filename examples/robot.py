@@ -45,8 +45,8 @@ stack.extrude(silhouette, sheets=0, name="robot")
 # sheet 1: face, chest, toe caps
 stack.extrude(Pos(X, 100) * RectangleRounded(36, 24, 4), sheets=1, name="face")
 stack.extrude(Pos(X, 57) * RectangleRounded(32, 34, 3), sheets=1, name="chest")
-for x in pair(12):
-    stack.extrude(Pos(x + (x - X) * 0.15, 10) * RectangleRounded(18, 6, 2), sheets=1, name=f"toe_{x:.0f}")
+for side, x in zip(("left", "right"), pair(12)):
+    stack.extrude(Pos(x + (x - X) * 0.15, 10) * RectangleRounded(18, 6, 2), sheets=1, name=f"{side}_toe")
 
 # sheet 1: the arms, hanging from the shoulders along the torso's sides, each turning on
 # the paper's axle with cover: the axle is welded to the torso below and to the cover above.
@@ -59,8 +59,8 @@ for side, x in zip(("left", "right"), pair(23)):
     shoulder.host(arm - Pos(x, 36.5) * Rectangle(4, 5), name=f"{side}_arm")  # with a claw; loose
 
 # sheet 2: eyes, mouth, display and buttons
-for x in pair(8):
-    stack.extrude(Pos(x, 104) * Circle(4.5), sheets=2, name=f"eye_{x:.0f}")
+for side, x in zip(("left", "right"), pair(8)):
+    stack.extrude(Pos(x, 104) * Circle(4.5), sheets=2, name=f"{side}_eye")
 stack.extrude(Pos(X, 93) * Rectangle(18, 4), sheets=2, name="mouth")
 stack.extrude(Pos(X, 51) * RectangleRounded(22, 12, 2), sheets=2, name="display")
 for i, x in enumerate((X - 8, X, X + 8)):

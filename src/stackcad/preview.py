@@ -4,9 +4,11 @@ A ``Stack`` or a ``Job`` displays itself in Jupyter through these functions, the
 ``stackcad build --preview out/x.png`` calls ``save_preview``, and
 ``scripts/make_readme_images.py`` makes the README's pictures with it.
 
-- The **exploded view** is an axonometric view from the front, the origin corner nearest:
-  each sheet is a slab lifted off the one below it, each body drawn in its own colour from
-  ``PALETTE`` (in the order the bodies were made), surplus faint and see-through.
+- The **assembled view** and the **exploded view** look at the stack from the front and
+  above (an axonometric view, the origin corner nearest). In the exploded view each sheet
+  is a slab moved off the one below it; each body has its own colour from ``PALETTE`` (in
+  the order the bodies were made), surplus is faint and see-through, and a legend names
+  the bodies. The assembled view shows the bodies only: what comes out of the machine.
 - The **toolpath view** (jobs only) shows every stage from above, the ops coloured by
   kind (``OP_COLOURS``) over a faint footprint of the bodies.
 
@@ -77,10 +79,10 @@ class View:
 
     Args:
         azimuth: turn of the work plane about z, degrees; 0 looks straight along +y with x
-            to the right, 45 is the classic isometric corner view. Defaults to None: 45 for
-            squarish stacks, less for long ones, so they stay readable.
+            to the right, 45 is the classic isometric corner view. Defaults to None: 30 for
+            squarish stacks, less for long ones (16 for the scissors), so they stay readable.
         elevation: angle of the eye above the work plane, degrees (isometric: 35.26).
-            Defaults to 35.26.
+            Defaults to 50, a little steeper than isometric: flat objects read better.
         explode: how far each sheet moves up the page from the one below, as a fraction
             of a sheet's height on the page: 0 stacks them as they are, 1 shows each sheet
             whole. Defaults to None: chosen with a sideways shift too, so that the picture
