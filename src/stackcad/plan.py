@@ -221,16 +221,29 @@ def plan(
             reasons.update(trapped)
             continue
         if not fixed and len(breaks) < n - 1:
-            # last resort before giving up: incremental
-            missing = set(range(n - 1)) - breaks
-            breaks |= missing
-            reasons.update({s: "the job fails with fewer stages" for s in missing})
+            # no problem points at a sheet: try one more break anywhere, then one stage per sheet
+            found = _one_more_break(maps, process, breaks, reasons, requests)
+            extra = {found} if found is not None else set(range(n - 1)) - breaks
+            breaks |= extra
+            reasons.update({s: f"the job fails with sheet {s + 1} on during sheet {s}'s cuts" for s in extra})
             continue
         lines = [p.message for p in outcome.errors] + [h.reason for h in hints]
         err = PlanError("no plan passes verify:\n  " + "\n  ".join(dict.fromkeys(lines)))
         err.attempt = (ops, stage_list, outcome)  # the last plan tried, for inspection
         raise err
     raise PlanError("planning did not converge")  # pragma: no cover
+
+
+def _one_more_break(maps, process, breaks: set[int], reasons: dict, requests) -> int | None:
+    """The lowest sheet after which one more stage break makes the job pass, if any does."""
+    from .simulate import simulate
+
+    for candidate in sorted(set(range(len(maps) - 1)) - breaks):
+        stage_list = _stages(breaks | {candidate}, len(maps), reasons)
+        ops, hints, _ = _plan_stages(maps, process, stage_list, requests)
+        if not [h for h in hints if h.sheet not in breaks | {candidate}] and simulate(maps, ops, stage_list, process).ok:
+            return candidate
+    return None
 
 
 def _breaks_from(groups, n: int) -> set[int]:
@@ -395,12 +408,16 @@ class _StagePlanner:
         sides = []
         for geoms in _side_strips(lines, NEAR, shifts, junctions, reach=NEAR + self.process.kerf / 2):
             found = [[set() for _ in self.sheets] for _ in lines]
+            # sheets cut in an earlier stage carry half a kerf of surplus on each part,
+            # which stayed with the part when the surplus around it was taken out
+            widened = shapely.buffer(geoms, self.process.kerf / 2) if self.first_new else geoms
             for sheet in self.sheets:
                 regions = self.maps[sheet].regions
-                idx, reg = self._trees[sheet].query(geoms, predicate="intersects")
+                probe = widened if sheet < self.first_new else geoms
+                idx, reg = self._trees[sheet].query(probe, predicate="intersects")
                 if len(idx) == 0:
                     continue
-                areas = shapely.area(shapely.intersection(geoms[idx], [regions[j].polygon for j in reg]))
+                areas = shapely.area(shapely.intersection(probe[idx], [regions[j].polygon for j in reg]))
                 for i, j, area in zip(idx, reg, areas):
                     if area > NEAR * 1e-3:
                         found[i][sheet].add(regions[j].label)

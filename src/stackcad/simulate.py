@@ -302,7 +302,9 @@ class _Machine:
                     self.severs[sheet].append((op.id, line))
             # Mitred, so that at a corner the zone still reaches the parent's strip.
             reach = self.process.release_offset + 2 * FUSION_WIDTH
-            zone = line.buffer(reach, cap_style="flat", join_style="mitre")
+            # round ends: the release melts around its tip too, where the parent turns
+            # back to a junction (kerf-offset paths end in a short leg to their junction)
+            zone = line.buffer(reach, cap_style="round", join_style="mitre")
         else:  # no path given: the release runs along the whole parent
             zone = box(-1e9, -1e9, 1e9, 1e9)
         for fusion in self.fusions:
