@@ -8,9 +8,7 @@ on top (sheet 2) and a flexure spring, cut in one piece with the head, whose foo
 1 mm short of the rim. Pull the grip down until the spring presses on the rim, let go,
 and it shoots the ball up the lane. Both mechanisms are stackcad.masters.
 
-The rim stands 1.5 mm in from the playfield's edge, the spring does not touch the rim,
-and every corner is rounded or wider than 60 degrees: the planner handles these cases
-best (see the README's notes on the examples).
+The rim stands 1.5 mm in from the playfield's edge, leaving a lip around the table.
 
     stackcad build examples/pinball.py -o out/pinball
 """

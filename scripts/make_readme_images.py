@@ -43,13 +43,10 @@ acrylic-3mm), which are not calibrated (see `docs/calibration.md`), so read them
 proportions rather than minutes on your cutter. The paper's times are for its own
 designs, whose sizes it does not give.
 
-The examples keep to shapes the planner handles today: parts on an upper sheet stand a
-little in from the edge of the sheet below (the air hockey rink and the pinball rim have
-a 1.5 mm lip), loose parts do not touch a welded wall where another outline ends, and
-convex corners are rounded or wider than 60 degrees (the kerf offset of a sharper tip
-reaches more than a kerf past the design, and verify reads that as surplus stuck to the
-part). The horse needs two stages, as in the paper: its body covers the surplus between
-the gears, which is taken out before the top sheet goes on."""
+The campus and the air hockey table are the paper's pyramids: no heals. The robot's arms
+and the pinball's flippers turn on the paper's axle with cover, whose cut through the
+cover is healed. The horse needs two stages, as in the paper: its body covers the surplus
+between the gears, which is taken out before the top sheet goes on."""
 
 
 def build(name: str):
