@@ -12,18 +12,7 @@ from pathlib import Path
 import click
 
 
-class _Group(click.Group):
-    """Shows click's own usage errors (exit 2): the main command would call them internal errors."""
-
-    def invoke(self, ctx):
-        try:
-            return super().invoke(ctx)
-        except click.UsageError as e:
-            e.show()
-            ctx.exit(e.exit_code)
-
-
-@click.group(cls=_Group)
+@click.group()
 def calibrate():
     """Calibrate the speed model: cut a pattern, record what welded, fit a material profile.
 

@@ -13,18 +13,7 @@ from pathlib import Path
 import click
 
 
-class _Group(click.Group):
-    """Shows click's own usage errors (exit 2): the main command would call them internal errors."""
-
-    def invoke(self, ctx):
-        try:
-            return super().invoke(ctx)
-        except click.UsageError as e:
-            e.show()
-            ctx.exit(e.exit_code)
-
-
-@click.group(cls=_Group, invoke_without_command=True)
+@click.group(invoke_without_command=True)
 @click.pass_context
 def masters(ctx):
     """List the master shapes (stackcad.masters) with their parameters and defaults.
