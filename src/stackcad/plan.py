@@ -28,6 +28,7 @@ from typing import Iterable
 
 import numpy as np
 import shapely
+import shapely.prepared
 from shapely import STRtree
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import linemerge, polylabel, substring, unary_union
@@ -141,10 +142,12 @@ def check_connected(maps: list[SheetMap], bodies: dict[str, list[str]], process:
                 i = parent[i]
             return i
 
+        tree = STRtree([p for _, p in cells])
         for i, (si, pi) in enumerate(cells):
-            for j, (sj, pj) in enumerate(cells[:i]):
+            for j in tree.query(pi, predicate="intersects"):
+                sj, pj = cells[int(j)]
                 if abs(si - sj) == 1 and pi.intersection(pj).area >= MIN_WELD_AREA:
-                    parent[find(i)] = find(j)
+                    parent[find(i)] = find(int(j))
         groups = {find(i) for i in range(len(cells))}
         if len(groups) > 1:
             main = find(0)
@@ -581,6 +584,7 @@ class _StagePlanner:
         paths = [(key, path) for key, members in groups.items() for path in _merge([m.line for m in members], nodes)]
         paths.sort(key=lambda t: (t[0][1], _enclosed_area(t[1]), t[1].bounds, str(t[0])))
         half = self.process.kerf / 2
+        trees: dict[tuple, STRtree] = {}
         parents, laid_paths, releases, hints, heal_pieces = [], [], [], [], []
         for key, path in paths:
             kind, k, sign, ul, ur = key
@@ -588,7 +592,7 @@ class _StagePlanner:
             op = self._op(kind, k, laid, note=_note(kind, k))
             parents.append(op)
             laid_paths.append(laid)
-            members = [m for m in groups[key] if path.buffer(1e-6).covers(m.line)]
+            members = _members(path, groups[key], trees, key)
             for m in members:
                 for j, body in self._severed_bodies(m):
                     if j == self.top:
@@ -785,6 +789,14 @@ def _merge(lines: list[LineString], nodes: set) -> list[LineString]:
             out.append(LineString(coords[start : i + 1]))
             start = i
     return out
+
+
+def _members(path: LineString, segments: list[Segment], trees: dict, key) -> list[Segment]:
+    """The segments a merged path was made of."""
+    if key not in trees:
+        trees[key] = STRtree([m.line for m in segments])
+    zone = shapely.prepared.prep(path.buffer(1e-6))
+    return [segments[int(i)] for i in trees[key].query(path) if zone.covers(segments[int(i)].line)]
 
 
 def _key(c) -> tuple[float, float]:
