@@ -228,7 +228,7 @@ def plan(
             found = _one_more_break(maps, process, breaks, reasons, requests)
             extra = {found} if found is not None else set(range(n - 1)) - breaks
             breaks |= extra
-            reasons.update({s: f"the job fails with sheet {s + 1} on during sheet {s}'s cuts" for s in extra})
+            reasons.update({s: f"no plan passes with sheet {s + 1} on while sheet {s} is cut" for s in extra})
             continue
         lines = [p.message for p in outcome.errors] + [h.reason for h in hints]
         err = PlanError("no plan passes verify:\n  " + "\n  ".join(dict.fromkeys(lines)))
