@@ -214,3 +214,52 @@ def test_weld_strength_adds_weld_length(scissors):
 def test_weld_strength_must_be_positive(scissors):
     with pytest.raises(StackError, match="strength"):
         scissors.weld("bottom_blade", "axle", strength=-5)
+
+
+# -- regressions found by the masters and examples (each failed before its fix) ------------
+
+
+def _rect(stack, x0, y0, x1, y1, sheet, name):
+    return stack.extrude(Pos((x0 + x1) / 2, (y0 + y1) / 2) * Rectangle(x1 - x0, y1 - y0), sheets=sheet, name=name)
+
+
+def test_releases_reach_the_legs_of_t_junctions():
+    stack = Stack(sheets=3, thickness=3, size=(100, 50))
+    _rect(stack, 20, 20, 80, 30, 1, "a")  # a loose bar
+    _rect(stack, 30, 14, 70, 20, 1, "b")  # T-junctions at (30, 20) and (70, 20)
+    _rect(stack, 30, 14, 70, 17, 2, "c")  # sheet 2 over the junctions is surplus
+    stack.loosen("a", "b")
+    stack.loosen("a", "c")
+    job = stack.compile(stages=[[0, 1, 2]])
+    assert job.verify().ok
+
+
+def test_a_loose_part_around_the_upper_half_of_a_pin():
+    stack = Stack(sheets=4, thickness=3, size=(60, 40))
+    stack.extrude(Pos(30, 20) * Rectangle(30, 12), sheets=0, name="arm")
+    stack.extrude(Pos(30, 20) * Circle(2), sheets=(1, 2), name="pin")
+    link = stack.extrude(Pos(40, 20) * Rectangle(30, 8) - Pos(30, 20) * Circle(2), sheets=2, name="link")
+    stack.extrude(Pos(30, 20) * Circle(5), sheets=3, name="head")
+    stack.loosen(link)
+    job = stack.compile()
+    outcome = job.verify()
+    assert outcome.ok, outcome
+    assert outcome.pieces_of("link")[0] is not outcome.pieces_of("arm")[0]
+
+
+def test_one_more_stage_break_is_tried_before_incremental():
+    from stackcad.masters.examples import slider_in_rail_example
+
+    stack, _ = slider_in_rail_example()
+    job = stack.compile()
+    assert job.verify().ok
+    assert len(job.stages) < len(stack.sheets)  # not incremental
+
+
+def test_a_hole_narrower_than_the_kerf_is_cut_on_its_line():
+    stack = Stack(sheets=1, thickness=3, size=(60, 40))
+    stack.extrude(Pos(30, 20) * (Rectangle(30, 20) - Rectangle(10, 0.15)), sheets=0, name="plate")
+    job = stack.compile()
+    assert job.verify().ok
+    slot = [op for op in job.ops if op.closed and op.length < 25]
+    assert slot and abs(slot[0].length - 2 * (10 + 0.15)) < 0.01
