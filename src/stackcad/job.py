@@ -183,6 +183,20 @@ class Job:
         machine = as_machine(machine, self.machine)
         return sum(s.seconds(machine) for s in self.pen_plan(machine))
 
+    def timing(self, machine=None):
+        """The estimate per stage and in total, split up, with its lower bound (a
+        ``stackcad.timing.JobTime``; ``machine`` defaults to the job's)."""
+        from .timing import job_time
+
+        return job_time(self, machine)
+
+    def optimise(self) -> "Job":
+        """Order the paths inside every pen for less travel and merge doubled cuts, in place
+        (``stackcad.order``); ``extras`` then record what it saved and the time estimate."""
+        from .order import optimise
+
+        return optimise(self)
+
     def save(self, directory: str | Path, formats=None, name: str | None = None, **profiles) -> list[Path]:
         """Write the laser files, job.json and README.txt into ``directory`` (see export.save)."""
         from .export import save

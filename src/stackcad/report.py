@@ -88,12 +88,7 @@ def report(job, outcome=None) -> str:
     for s in job.stages:
         n = sum(1 for op in job.ops if op.stage == s.index)
         lines.append(f"  stage {s.index + 1}: sheets {s.sheets[0]}-{s.sheets[-1]}, {n} ops. {s.instructions}")
-    est = getattr(job, "estimate", None)
-    if callable(est):
-        try:
-            lines.append(f"estimated time: {est()}")
-        except Exception:  # an estimate needs a machine profile; the report stands without it
-            pass
+    lines += time_lines(job)
     js = joints(job)
     if js:
         lines.append("joints:")
@@ -111,6 +106,31 @@ def report(job, outcome=None) -> str:
     if outcome is not None:
         lines.append("verify: " + ("ok" if outcome.ok else "FAILED"))
     return "\n".join(lines)
+
+
+def time_lines(job) -> list[str]:
+    """The time estimate on the job's machine (stackcad.timing) and what path ordering
+    did (``extras["order"]``, see stackcad.order)."""
+    from .errors import StackError
+    from .timing import job_time
+
+    try:
+        lines = job_time(job).lines()
+    except StackError as e:  # e.g. a pen faster than the machine: the report stands without it
+        lines = [f"time: not estimated ({e})"]
+    order = job.extras.get("order")
+    if order:
+        before, after = order["travel_before_mm"], order["travel_after_mm"]
+        saved = f" ({100 * (before - after) / before:.0f} % less)" if before > 0 else ""
+        lines.append(f"path order: travel {before:.0f} mm in the planner's order, {after:.0f} mm ordered{saved}")
+        merged = order.get("merged", [])
+        if merged:
+            mm = sum(m["mm"] for m in merged)
+            pairs = ", ".join(f"op {m['op']} along op {m['kept']}" for m in merged)
+            lines.append(f"  doubled cuts merged: {mm:.2f} mm now cut once instead of twice ({pairs})")
+        for m in order.get("doubled", []):
+            lines.append(f"  still run twice: {m['mm']:.2f} mm of op {m['op']} along op {m['kept']} (both copies are needed)")
+    return lines
 
 
 def _edges(op):
