@@ -39,6 +39,13 @@ class Job:
     extras: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
 
+    def __repr__(self) -> str:  # the dataclass default would print every region
+        return (
+            f"Job({self.name!r}, {len(self.sheet_maps)} sheets, {len(self.bodies)} bodies, "
+            f"{len(self.ops)} ops, {len(self.stages)} stage{'s' if len(self.stages) != 1 else ''}, "
+            f"material={self.material!r}, machine={self.machine!r})"
+        )
+
     # -- the design -------------------------------------------------------------
     @property
     def thicknesses(self) -> list[float]:
