@@ -21,7 +21,6 @@ lies over the base, so the planner takes it out between stages (it says so).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from stackcad import Stack

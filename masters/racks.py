@@ -31,7 +31,6 @@ from .base import (
     free_name,
     kerf_of,
     need_sheet,
-    parts_at,
     place,
     point,
     positive,

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from build123d import Circle, Edge, Ellipse, Face, Line, Pos, Rectangle, SlotOverall, Spline, Wire
+from build123d import Circle, Ellipse, Face, Line, Pos, Rectangle, SlotOverall, Spline, Wire
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon, box
