@@ -94,7 +94,6 @@ class Hint:
 class StagePlan:
     ops: list[Op]
     hints: list[Hint] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
 
 
 # ----------------------------------------------------------------------------------------
@@ -205,7 +204,7 @@ def plan(
     reasons: dict[int, str] = {}
     for _ in range((max_rounds or n) + 1):
         stage_list = _stages(breaks, n, reasons)
-        ops, hints, warnings = _plan_stages(maps, process, stage_list, requests)
+        ops, hints = _plan_stages(maps, process, stage_list, requests)
         new = {h.sheet: h.reason for h in hints if h.sheet not in breaks and h.sheet < n - 1}
         if new and not fixed:
             breaks |= set(new)
@@ -214,7 +213,7 @@ def plan(
         outcome = simulate(maps, ops, stage_list, process)
         if outcome.ok:
             _describe_removals(maps, stage_list)
-            return ops, stage_list, warnings + [p.message for p in outcome.warnings]
+            return ops, stage_list, [p.message for p in outcome.warnings]
         trapped = {}
         for p in outcome.errors:
             if p.kind == "trapped surplus" and p.sheet is not None and p.sheet < n - 1 and p.sheet not in breaks:
@@ -243,7 +242,7 @@ def _one_more_break(maps, process, breaks: set[int], reasons: dict, requests) ->
 
     for candidate in sorted(set(range(len(maps) - 1)) - breaks):
         stage_list = _stages(breaks | {candidate}, len(maps), reasons)
-        ops, hints, _ = _plan_stages(maps, process, stage_list, requests)
+        ops, hints = _plan_stages(maps, process, stage_list, requests)
         if not [h for h in hints if h.sheet not in breaks | {candidate}] and simulate(maps, ops, stage_list, process).ok:
             return candidate
     return None
@@ -301,18 +300,16 @@ def _describe_removals(maps: list[SheetMap], stages: list[Stage]) -> None:
 
 
 def _plan_stages(maps: list[SheetMap], process: Process, stages: list[Stage], requests=()):
+    """Ops for every stage in turn, and the hints of sheets that should end a stage."""
     ops: list[Op] = []
     hints: list[Hint] = []
-    warnings: list[str] = []
     lo = 0
     for stage in stages:
-        planner = _StagePlanner(maps, process, stage, first_new=lo, next_id=len(ops), requests=requests)
-        sp = planner.run()
+        sp = _StagePlanner(maps, process, stage, first_new=lo, next_id=len(ops), requests=requests).run()
         ops += sp.ops
         hints += sp.hints
-        warnings += sp.warnings
         lo = stage.top + 1
-    return ops, hints, warnings
+    return ops, hints
 
 
 class _StagePlanner:
@@ -617,7 +614,7 @@ class _StagePlanner:
                         self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release {side} of op {op.id}")
                     )
         heals = self._heals(parents, laid_paths, heal_pieces)
-        return StagePlan(parents + releases + heals, hints, [])
+        return StagePlan(parents + releases + heals, hints)
 
     def _severed_bodies(self, m: Segment):
         """(sheet, body) where the op on ``m`` severs one body through and through: a heal is owed."""
