@@ -153,3 +153,12 @@ def test_large_groups_are_bounded_not_solved():
     # in a row of squares each entered and left at one corner, moves alternate 4 and 12 mm
     # (8 on average); the relaxations see only the 4 mm gaps
     assert 8 * 4 <= bound <= 9 * 8
+
+
+def test_points_on_one_line_and_repeated():
+    # many collinear points (a straight cut's vertices): the tree is the line's length
+    line = [np.array([[x, 2.0 * x]]) for x in range(20)]
+    assert spanning_tree(line) == pytest.approx(19 * math.sqrt(5))
+    # two sets sharing a point are 0 apart; the others join on
+    sets = [np.array([[0.0, 0.0], [5.0, 5.0]]), np.array([[5.0, 5.0]]), np.array([[5.0, 9.0]])]
+    assert spanning_tree(sets * 4) == pytest.approx(4.0)

@@ -24,7 +24,8 @@ path starts and which way each open path runs:
 4. Local search: 2-opt (run a stretch of paths backwards) and Or-opt (move one to three
    paths elsewhere, either way round) under the precedence, over each path's nearest
    neighbours; then the best entries for the sequence by dynamic programming; repeated
-   while it gains. The planner's own order is improved the same way, and the shorter wins.
+   while it gains. Where the planner's own order (changed only where the precedence
+   needs it) is shorter than that, it is improved the same way, and the shorter wins.
 5. The job's time as ``stackcad.timing`` estimates it (every pen set from the origin) is
    compared with the planner's order (merged too): if it got worse, the planner's order
    stays. What was saved and merged is logged and returned.
@@ -61,9 +62,9 @@ TOL = 1e-5
 """mm: points closer than this coincide; overlaps shorter than this are not doubled cuts."""
 NEIGHBOURS = 8
 """Paths each path considers as new neighbours in the local search."""
-SMALL = 40
+SMALL = 12
 """Pens of up to this many paths consider every path a neighbour."""
-ROUNDS = 6
+ROUNDS = 4
 """Local search and entry choice alternate at most this many times per pen."""
 _MERGED = ("cut", "weld", "release", "heal-defocus")
 """Pen kinds whose toolpaths are their ops' points, so ops can give up doubled pieces (a
@@ -428,6 +429,8 @@ class _Path:
         self.points = np.asarray(op.points, dtype=float).reshape(-1, 2)
         self.closed = op.closed and len(op.points) >= 3
         self.choices = len(self.points) if self.closed else 2
+        self.centre = tuple(self.points.mean(axis=0))
+        self.radius = float(np.hypot(*(self.points - self.centre).T).max())
 
     def enter(self, c: int) -> Point:
         p = self.points[c if self.closed else -c]
@@ -504,8 +507,11 @@ def _order_pen(ops: list[Op], start: Point, optimise: bool = True) -> list[tuple
     if not optimise:
         return [(ops[i], 0) for i in given]
     paths = [_Path(op) for op in ops]
-    starts = [_greedy(paths, start, succ, pred), (given, [0] * n)]
-    _, seq, choice = min((_Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
+    best = _Tour(paths, start, *_greedy(paths, start, succ, pred), succ, pred).improved()
+    planned = _Tour(paths, start, given, [0] * n, succ, pred)
+    if planned.cost() < best[0]:  # the planner's order is a better start
+        best = min(best, planned.improved(), key=lambda t: t[0])
+    _, seq, choice = best
     return [(ops[i], choice[i]) for i in seq]
 
 
@@ -734,6 +740,11 @@ class _Tour:
                 A, B = self._before(q + 1), self._after(q + 1)
                 base = math.dist(A, B) if B else 0.0
                 if ring is not None:
+                    path = self.paths[f]
+                    near_a = math.dist(A, path.centre) - path.radius
+                    near_b = math.dist(B, path.centre) - path.radius if B else 0.0
+                    if near_a + near_b - base - gain > -TOL:
+                        continue  # no vertex can gain here
                     via = np.hypot(*(ring - A).T) + (np.hypot(*(ring - B).T) if B else 0.0)
                     v = int(np.argmin(via))
                     if via[v] - base - gain < -TOL and self._can_move(i, 1, q, False):

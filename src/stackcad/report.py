@@ -128,8 +128,14 @@ def time_lines(job) -> list[str]:
             mm = sum(m["mm"] for m in merged)
             pairs = ", ".join(f"op {m['op']} along op {m['kept']}" for m in merged)
             lines.append(f"  doubled cuts merged: {mm:.2f} mm now cut once instead of twice ({pairs})")
-        for m in order.get("doubled", []):
-            lines.append(f"  still run twice: {m['mm']:.2f} mm of op {m['op']} along op {m['kept']} (both copies are needed)")
+        doubled = order.get("doubled", [])
+        if doubled:
+            mm = sum(m["mm"] for m in doubled)
+            ops = ", ".join(sorted({str(m["op"]) for m in doubled}, key=int)[:8]) + (", ..." if len(doubled) > 8 else "")
+            lines.append(
+                f"  still run twice: {mm:.2f} mm in {len(doubled)} places (ops {ops}): both copies are "
+                f"needed, for releases or for heals from either side"
+            )
     return lines
 
 

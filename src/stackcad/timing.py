@@ -16,7 +16,7 @@ their sum plus a bound on travel over every order that keeps the pen order: any
 sequence of each pen's paths, each closed path entered at any vertex, each open path
 run either way (what ``stackcad.order`` chooses from). A path's *points* are its vertices
 (closed) or its two ends (open). The runs of a pen set come in *groups* (one pass of one
-pen); within a set, three bounds hold, and the travel bound is the largest:
+pen); within a set, four bounds hold, and the travel bound is the largest:
 
 - nearest neighbour: the move into a path comes from the origin (first path of the set),
   another path of its own group, or a path of the group before; so it is at least the
@@ -24,11 +24,16 @@ pen); within a set, three bounds hold, and the travel bound is the largest:
 - spanning tree: the moves link the origin and all paths into one chain, and each move
   is at least the distance between the point sets it joins (their closest points); so
   the travel is at least the minimum spanning tree of origin and paths.
-- chain: the groups run one after another. A group of one path is entered where it is
-  left (closed) or at the other end (open); a larger group is entered anywhere, costs
-  at least the spanning tree of its own paths inside, and is left anywhere. The shortest
-  chain of such moves from the origin, by dynamic programming over the groups' points,
-  is exact where every group holds one path (small jobs) and never above the real travel.
+- odd ends: where an odd number of open paths end, a travel move must arrive or leave
+  (paths and moves form one trail from the origin); pairing those places up costs at
+  least half the sum of their distances to the nearest other such place, less the largest
+  (``odd_ends``).
+- chain: the groups run one after another. A group of up to ``EXACT`` paths is run
+  through exactly: every order, start vertex and direction (Held-Karp over its subsets).
+  A larger group is entered anywhere, costs at least its own spanning tree or odd-ends
+  bound inside, and is left anywhere. The shortest chain of such moves from the origin,
+  by dynamic programming over the groups' points, is the optimum (precedence aside)
+  where no group is larger, and never above the real travel.
 
 For time, ``move_time(d) = d / v + g(d)`` with ``g`` non-decreasing, so travel time is at
 least ``bound / v + sum g(nearest)``.
@@ -216,13 +221,75 @@ def _moves(runs) -> list[float]:
 # -- the bounds ---------------------------------------------------------------------------
 
 
-def travel_bound(groups: Sequence[Sequence["Toolpath"]]) -> tuple[float, np.ndarray]:
+def travel_bound(groups: Sequence[Sequence["Toolpath"]], exact: int | None = None) -> tuple[float, np.ndarray]:
     """A lower bound (mm) on the travel of a pen set whose runs come in ``groups``, in run
-    order, starting at the origin; and per run, the shortest move into it."""
-    nearest = nearest_moves(groups)
-    sets = [path_points(p.points, p.closed) for g in groups for p in g]
-    tree = spanning_tree([np.array([ORIGIN])] + sets)
-    return max(float(nearest.sum()), tree, chain_bound(groups)), nearest
+    order, starting at the origin; and per run, the shortest move into it. ``exact``: see
+    ``chain_bound``. (The chain bound is never below the spanning tree of origin and
+    paths: its moves into the groups and the groups' own trees connect them all.)"""
+    prepared = [_Group(g) for g in groups]
+    nearest = nearest_moves(prepared)
+    paths = [p for g in groups for p in g]
+    return max(float(nearest.sum()), chain_bound(prepared, exact), odd_ends(paths)), nearest
+
+
+class _Group:
+    """The paths of one group, and what the bounds ask of them, each worked out once."""
+
+    def __init__(self, paths: Sequence["Toolpath"]):
+        self.paths = list(paths)
+        self.sets = [path_points(p.points, p.closed) for p in self.paths]
+        self.points = np.concatenate(self.sets)
+        self.starts = np.cumsum([0] + [len(s) for s in self.sets[:-1]])
+        self._pairs = None
+
+    @property
+    def pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if self._pairs is None:
+            self._pairs = closest_pairs(self.sets)
+        return self._pairs
+
+    def nearest_inside(self) -> np.ndarray:
+        """Per path, the distance to the nearest other path of the group (inf if alone)."""
+        best = np.full(len(self.sets), np.inf)
+        if len(self.sets) > 1:
+            a, _, w = self.pairs
+            np.minimum.at(best, a, w)
+        return best
+
+    def inside(self) -> float:
+        """A lower bound on the travel between the group's own paths, however they run."""
+        if len(self.sets) < 2:
+            return 0.0
+        return max(_tree(len(self.sets), *self.pairs), odd_ends(self.paths, start=False))
+
+
+def _as_groups(groups) -> list[_Group]:
+    return [g if isinstance(g, _Group) else _Group(g) for g in groups]
+
+
+def odd_ends(paths: Sequence["Toolpath"], start: bool = True) -> float:
+    """Travel needed to pair up the places where an odd number of open paths end.
+
+    Paths and travel moves together form one trail, so every place but its two ends is
+    left as often as reached: where an odd number of open paths end, a move must arrive
+    or leave. The moves pair up all those places but the trail's ends, each pair at least
+    as far apart as either place is from its nearest odd neighbour: so at least half the
+    sum of those distances, less the largest (``start``: the trail starts at the origin,
+    which counts as a place) or the two largest (it starts and ends anywhere).
+    """
+    ends = [p.points[k] for p in paths if not p.closed for k in (0, -1)]
+    if not ends:
+        return 0.0
+    places, count = _unique_points(np.array(ends, dtype=float))
+    odd = places[count % 2 == 1]
+    if start:
+        at_origin = (odd == ORIGIN).all(axis=1)
+        odd = odd[~at_origin] if at_origin.any() else np.vstack([odd, [ORIGIN]])
+    free = 1 if start else 2
+    if len(odd) <= free:
+        return 0.0
+    gaps = np.sort(_nearest_other(odd))
+    return float(0.5 * gaps[:-free].sum())
 
 
 def path_points(points: Sequence, closed: bool) -> np.ndarray:
@@ -238,28 +305,25 @@ def nearest_moves(groups: Sequence[Sequence["Toolpath"]]) -> np.ndarray:
     path of group ``k - 1`` (the origin for ``k = 0``).
     """
     out = []
-    previous = [np.array([ORIGIN])]
-    for group in groups:
-        own = [path_points(p.points, p.closed) for p in group]
-        sets = own + previous
-        a, _, w = closest_pairs(sets)
-        best = np.full(len(sets), np.inf)
-        np.minimum.at(best, a, w)
-        out.append(best[: len(own)])
-        previous = own
+    previous = np.array([ORIGIN])
+    for group in _as_groups(groups):
+        across = np.minimum.reduceat(_nearest(previous, group.points), group.starts)
+        out.append(np.minimum(group.nearest_inside(), across))
+        previous = group.points
     return np.concatenate(out) if out else np.zeros(0)
 
 
 def spanning_tree(sets: Sequence[np.ndarray]) -> float:
     """Weight of the minimum spanning tree over point sets, two sets being as far apart as
     their closest points: no chain through all the sets is shorter."""
+    return _tree(len(sets), *closest_pairs(sets)) if len(sets) > 1 else 0.0
+
+
+def _tree(n: int, a: np.ndarray, b: np.ndarray, w: np.ndarray) -> float:
+    """Minimum spanning tree weight of ``n`` nodes joined by the pairs ``(a, b, w)``."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import minimum_spanning_tree
 
-    n = len(sets)
-    if n < 2:
-        return 0.0
-    a, b, w = closest_pairs(sets)
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     key, inverse = np.unique(lo * n + hi, return_inverse=True)
     weight = np.full(len(key), np.inf)
@@ -269,37 +333,43 @@ def spanning_tree(sets: Sequence[np.ndarray]) -> float:
     return float((minimum_spanning_tree(graph).data - 1.0).sum())
 
 
-def chain_bound(groups: Sequence[Sequence["Toolpath"]]) -> float:
+def chain_bound(groups: Sequence[Sequence["Toolpath"]], exact: int | None = None) -> float:
     """The least travel from the origin through the groups in turn (see the module
-    docstring): exact through groups of up to ``EXACT`` paths, relaxed through larger ones."""
+    docstring): exact through groups of up to ``exact`` (default ``EXACT``) paths whose
+    points are few enough, relaxed through larger ones. Exact costs ``m^2 2^m`` steps for
+    ``m`` paths: 8 to 10 suits a benchmark, not a build."""
     here, cost = np.array([ORIGIN]), np.zeros(1)
-    for group in groups:
-        here, cost = _through(here, cost, group)
+    for group in _as_groups(groups):
+        here, cost = _through(here, cost, group, EXACT if exact is None else exact)
     return float(cost.min())
 
 
 EXACT = 6
 """Groups of up to this many paths are run through exactly (Held-Karp over their orders)."""
 _PAIRS = 20_000_000
-"""Point pairs an exact group may compare; beyond that it is relaxed."""
+"""Point pairs a group of ``EXACT`` paths may compare to be run through exactly (more paths
+allowed, proportionally more); beyond that it is relaxed."""
 
 
-def _through(here: np.ndarray, cost: np.ndarray, group: Sequence["Toolpath"]) -> tuple[np.ndarray, np.ndarray]:
+def _steps(m: int) -> int:
+    """Transitions of the subset dynamic programme over ``m`` paths."""
+    return m * (m - 1) * 2 ** max(m - 2, 0)
+
+
+def _through(here: np.ndarray, cost: np.ndarray, group: _Group, exact: int = EXACT) -> tuple[np.ndarray, np.ndarray]:
     """Where the head may be after running ``group`` and the least travel to get there,
     given where it may be before (``here``) and at what travel (``cost``).
 
     Exact: every order of the group's paths (dynamic programming over subsets), every
     start vertex and direction. Relaxed: enter at the nearest point, pay the group's own
-    spanning tree, leave from any point.
+    spanning tree or odd-ends bound, leave from any point.
     """
-    ends = [_ends(p) for p in group]  # (enter, leave), row i of one is row i of the other
-    m = len(group)
+    ends = [_ends(p) for p in group.paths]  # (enter, leave), row i of one is row i of the other
+    m = len(ends)
     size = max(len(e) for e, _ in ends)
-    if m > EXACT or m * (m - 1) * 2 ** max(m - 2, 0) * size * size > _PAIRS:
-        sets = [path_points(p.points, p.closed) for p in group]
-        pts = np.concatenate(sets)
-        enter = (cost + _nearest(pts, here)).min()
-        return pts, np.full(len(pts), enter + spanning_tree(sets))
+    if m > exact or _steps(m) * size * size > _PAIRS * _steps(exact) / _steps(EXACT):
+        enter = (cost + _nearest(group.points, here)).min()
+        return group.points, np.full(len(group.points), enter + group.inside())
     best: dict[tuple[int, int], np.ndarray] = {(1 << j, j): _reach(here, cost, ends[j][0]) for j in range(m)}
     for subset in range(1, 1 << m):  # every subset after all of its own subsets
         for j in range(m):
@@ -339,6 +409,13 @@ def _nearest(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
     return cKDTree(points).query(queries)[0]
 
 
+def _nearest_other(points: np.ndarray) -> np.ndarray:
+    """Distance from each of ``points`` (distinct) to the nearest other one."""
+    from scipy.spatial import cKDTree
+
+    return cKDTree(points).query(points, k=2)[0][:, 1]
+
+
 def closest_pairs(sets: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Candidate pairs ``(a, b, distance)`` of point sets (indices into ``sets``), ``a != b``.
 
@@ -346,11 +423,11 @@ def closest_pairs(sets: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray, n
     every edge of the minimum spanning tree over the sets (set distance = closest points):
     such pairs are Delaunay edges of all points, or points that coincide. Listed both ways.
     """
-    points = np.concatenate(sets)
-    owner = np.repeat(np.arange(len(sets)), [len(s) for s in sets])
-    where, loc = np.unique(points, axis=0, return_inverse=True)
-    members = np.unique(np.column_stack([loc.ravel(), owner]), axis=0)  # (location, set), by location
-    at, who = members[:, 0], members[:, 1]
+    n = len(sets)
+    owner = np.repeat(np.arange(n), [len(s) for s in sets])
+    where, loc = _unique_points(np.concatenate(sets), inverse=True)
+    members = np.unique(loc * n + owner)  # (location, set), by location
+    at, who = members // n, members % n
     first = np.searchsorted(at, np.arange(len(where)))
     count = np.bincount(at, minlength=len(where))
 
@@ -374,25 +451,30 @@ def closest_pairs(sets: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray, n
     return a[keep], b[keep], w[keep]
 
 
+def _unique_points(points: np.ndarray, inverse: bool = False):
+    """The distinct rows of an (n, 2) array, sorted, with their counts (or, ``inverse``,
+    where each row went)."""
+    as_complex = np.ascontiguousarray(points, dtype=float).view(np.complex128).ravel()
+    found, extra = np.unique(as_complex, return_inverse=inverse, return_counts=not inverse)
+    return np.column_stack([found.real, found.imag]), extra
+
+
 def _delaunay_edges(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Edges (u < v) of the Delaunay triangulation of distinct points; a chain if they are collinear."""
-    from scipy.spatial import Delaunay, QhullError
+    """Edges (u < v) of a Delaunay triangulation of distinct points (every pair if few).
+
+    Qhull joggles the input (``QJ``): fast on the many cocircular points of discretised
+    arcs, and always a triangulation. Edges the bounds need have an empty diametral
+    disk with room to spare, which a joggle of ~1e-11 of the extent cannot fill; were one
+    lost in a near tie, the next best edge is longer by about that joggle.
+    """
+    from scipy.spatial import Delaunay
 
     n = len(points)
-    if n < 2:
-        return np.zeros(0, int), np.zeros(0, int)
-    try:
-        tri = Delaunay(points)
-    except (QhullError, ValueError):  # fewer than three points, or all on one line
-        order = np.lexsort((points[:, 1], points[:, 0]))
-        return order[:-1], order[1:]
-    indptr, indices = tri.vertex_neighbor_vertices
-    u = np.repeat(np.arange(n), np.diff(indptr))
-    v = indices
-    # points qhull set aside as (nearly) coinciding with a vertex: link them to it
-    cop = tri.coplanar
-    u = np.concatenate([u, cop[:, 0]]) if len(cop) else u
-    v = np.concatenate([v, cop[:, 2]]) if len(cop) else v
-    lo, hi = np.minimum(u, v), np.maximum(u, v)
-    pairs = np.unique(np.column_stack([lo, hi])[lo < hi], axis=0)
-    return pairs[:, 0], pairs[:, 1]
+    if n <= 8:
+        u, v = np.triu_indices(n, 1)
+        return u, v
+    simplices = Delaunay(points, qhull_options="QJ").simplices.astype(np.int64)
+    u = simplices.ravel()
+    v = simplices[:, [1, 2, 0]].ravel()
+    key = np.unique(np.minimum(u, v) * n + np.maximum(u, v))
+    return key // n, key % n

@@ -1,0 +1,51 @@
+"""Benchmark 3: compile time against build123d alone sectioning the same model.
+
+stackcad's time is what it does with the user's solids: slice every part's B-rep into
+per-sheet footprints (``slicing.slice_part``), then ``Stack.compile`` (sheet maps, plan,
+stages, the simulation that checks the plan, path order). The baseline is build123d
+alone: ``section`` of all the parts' solids at every sheet's mid-height. Best of three.
+
+Run:  /work/venv13/bin/python benchmarks/bench_compile.py
+"""
+
+from __future__ import annotations
+
+import statistics
+
+from common import best_of, models, table, verdict
+
+TARGET = 3.0
+
+
+def stackcad_compile(stack) -> None:
+    from stackcad.slicing import slice_part
+
+    for part in stack.parts:
+        slice_part(part.name, part.shape, stack.boundaries, stack.tolerance, stack.snap)
+    stack._invalidate()  # the sheet maps are rebuilt from the footprints, as on first compile
+    stack.compile()
+
+
+def build123d_sections(stack) -> None:
+    from build123d import Compound, Plane, section
+
+    solids = Compound([part.shape for part in stack.parts])
+    for sheet in stack.sheets:
+        section(solids, section_by=Plane.XY.offset(sheet.z + sheet.thickness / 2))
+
+
+def main() -> list[list]:
+    rows = []
+    for m in models():
+        ours = best_of(lambda: stackcad_compile(m.stack))
+        base = best_of(lambda: build123d_sections(m.stack))
+        rows.append([m.name, len(m.stack.parts), len(m.stack.sheets), f"{ours:.2f}", f"{base:.2f}", ours / base])
+    print("3. compile time (s): stackcad vs build123d sectioning every sheet (target ratio <= %.0f)" % TARGET)
+    print(table(["model", "parts", "sheets", "stackcad", "build123d", "ratio"], rows))
+    ratio = statistics.geometric_mean(r[5] for r in rows)
+    print(f"geometric mean ratio {ratio:.1f}: {verdict(ratio, TARGET)}")
+    return rows
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,34 @@
+"""Every benchmark, one after another, each printing its table; the models are compiled
+once and shared (``common.models``). About 10 minutes, most of it the 1,000-part campus.
+
+Run:  /work/venv13/bin/python benchmarks/run_all.py
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+
+import bench_compile
+import bench_job_time
+import bench_scaling
+import bench_simulate
+import bench_startup
+import bench_travel
+from common import models
+
+import stackcad
+
+
+def main() -> None:
+    start = time.perf_counter()
+    print(f"stackcad {stackcad.__version__}, Python {platform.python_version()}, {platform.machine()}")
+    print(f"models: {', '.join(m.name for m in models())}\n")
+    for bench in (bench_job_time, bench_travel, bench_compile, bench_scaling, bench_startup, bench_simulate):
+        bench.main()
+        print()
+    print(f"all benchmarks: {time.perf_counter() - start:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
