@@ -125,9 +125,11 @@ def test_order_keeps_the_process(job):
         if new.kind == "release":
             parent_reversed = same_path(old_by_id[old.parent], new_by_id[old.parent]) == "reversed"
             assert (new.side == old.side) != parent_reversed
-    # time never grows (unless merging split a path); travel never beats its bound
+    # time never grows (unless merging split a path, or the given order broke the
+    # precedence and so was no option); travel never beats its bound
     time = job_time(ordered).total
-    assert result.merged or time.seconds <= job_time(job).total.seconds + 1e-9
+    valid = not any("encloses" in v for v in violations(job))
+    assert result.merged or not valid or time.seconds <= job_time(job).total.seconds + 1e-9
     assert time.travel_mm == pytest.approx(result.travel_after)
     assert time.bound_travel_mm <= time.travel_mm + 1e-6 and time.bound <= time.seconds + 1e-9
 
@@ -138,27 +140,34 @@ def test_order_is_deterministic(job):
     assert order_ops(job).ops == order_ops(job).ops
 
 
+def least_travel(runs, start=(0.0, 0.0)) -> float:
+    """The least travel through ``runs`` in this order, over every start vertex and direction
+    (each path's options one by one: the best way to reach each of its exits so far)."""
+    reach = {start: 0.0}
+    for t in runs:
+        options = [(q, q) for q in t.points] if t.closed else [(t.points[0], t.points[-1]), (t.points[-1], t.points[0])]
+        after: dict = {}
+        for enter, leave in options:
+            cost = min(c + math.dist(here, enter) for here, c in reach.items())
+            after[leave] = min(cost, after.get(leave, math.inf))
+        reach = after
+    return min(reach.values())
+
+
 def brute_force(job: Job) -> float:
     """The least travel of the job's pen plan over every order of each pen's paths, start
     vertex and direction (precedence ignored, so never more than any valid order)."""
-    best = 0.0
-    for pen_set in job.pen_plan():
-        least = math.inf
-        for orders in itertools.product(*(itertools.permutations(p.paths) for p in pen_set.pens)):
-            runs = [t for order in orders for t in order]
-            options = [[(q, q) for q in t.points] if t.closed else [t.points[:: 1], t.points[::-1]] for t in runs]
-            for choice in itertools.product(*options):
-                here, total = (0.0, 0.0), 0.0
-                for pts in choice:
-                    total += math.dist(here, pts[0])
-                    here = pts[-1]
-                least = min(least, total)
-        best += least
-    return best
+    return sum(
+        min(
+            least_travel([t for order in orders for t in order])
+            for orders in itertools.product(*(itertools.permutations(p.paths) for p in pen_set.pens))
+        )
+        for pen_set in job.pen_plan()
+    )
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(jobs(max_ops=5, heals=False))
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(jobs(max_ops=7, heals=False))
 def test_tiny_jobs_the_optimum_lies_between_the_bound_and_our_order(job):
     result = order_ops(job)
     ordered = dataclasses.replace(job, ops=result.ops)

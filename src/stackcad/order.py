@@ -24,8 +24,8 @@ path starts and which way each open path runs:
 4. Local search: 2-opt (run a stretch of paths backwards) and Or-opt (move one to three
    paths elsewhere, either way round) under the precedence, over each path's nearest
    neighbours; then the best entries for the sequence by dynamic programming; repeated
-   while it gains. Where the planner's own order (changed only where the precedence
-   needs it) is shorter than that, it is improved the same way, and the shorter wins.
+   while it gains. The planner's own order (changed only where the precedence needs it)
+   is improved the same way, and the shorter wins.
 5. The job's time as ``stackcad.timing`` estimates it (every pen set from the origin) is
    compared with the planner's order (merged too): if it got worse, the planner's order
    stays. What was saved and merged is logged and returned.
@@ -507,11 +507,8 @@ def _order_pen(ops: list[Op], start: Point, optimise: bool = True) -> list[tuple
     if not optimise:
         return [(ops[i], 0) for i in given]
     paths = [_Path(op) for op in ops]
-    best = _Tour(paths, start, *_greedy(paths, start, succ, pred), succ, pred).improved()
-    planned = _Tour(paths, start, given, [0] * n, succ, pred)
-    if planned.cost() < best[0]:  # the planner's order is a better start
-        best = min(best, planned.improved(), key=lambda t: t[0])
-    _, seq, choice = best
+    starts = [_greedy(paths, start, succ, pred), (given, [0] * n)]
+    _, seq, choice = min((_Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
     return [(ops[i], choice[i]) for i in seq]
 
 
@@ -686,12 +683,27 @@ class _Tour:
         else:
             self.near = [[j for j in near([self.ent[i], self.ext[i]]) if j != i][:NEIGHBOURS] for i in range(n)]
             self.near_start = near([self.start])[:NEIGHBOURS]
+        # don't-look bits: a path is tried again only once a move has changed its neighbours
+        self.active = [True] * n
         for _ in range(passes):
             gained = False
-            for n_ in range(n):
-                gained |= self._two_opt(n_) or self._or_opt(n_)
+            for position in range(n):
+                path = self.seq[position]
+                if not self.active[path]:
+                    continue
+                if self._two_opt(position) or self._or_opt(position):
+                    gained = True
+                else:
+                    self.active[path] = False
             if not gained:
                 break
+
+    def _wake(self, *positions: int) -> None:
+        """Mark the paths at ``positions`` (and their neighbours in the sequence) to be tried again."""
+        for p in positions:
+            for q in (p - 1, p, p + 1):
+                if 0 <= q < len(self.seq):
+                    self.active[self.seq[q]] = True
 
     def _two_opt(self, i: int) -> bool:
         """Run positions ``i..j`` backwards, for ``j`` whose path ends near where ``i`` starts from."""
@@ -710,6 +722,7 @@ class _Tour:
                 for m in self.seq[i : j + 1]:
                     self._flip(m)
                 self._reindex(i, j + 1)
+                self._wake(i, j)
                 return True
         return False
 
@@ -781,6 +794,8 @@ class _Tour:
         at = q + 1 if q < i else q + 1 - length
         self.seq = rest[:at] + chain + rest[at:]
         self._reindex(min(i, at), max(i + length, q + 1))
+        gap = i if at > i else i + length  # where the chain was, in the new sequence
+        self._wake(gap - 1, gap, *range(at, at + length))
 
     # -- entries --------------------------------------------------------------------------
     def choose(self, candidates: int = 64) -> None:
@@ -798,8 +813,10 @@ class _Tour:
                 options = np.union1d(np.argpartition(d, candidates)[:candidates], [self.choice[i]])
             else:
                 options = np.arange(path.choices)
-            enter = np.array([path.enter(int(c)) for c in options])
-            leave = np.array([path.leave(int(c)) for c in options])
+            if path.closed:
+                enter = leave = path.points[options]
+            else:
+                enter, leave = path.points[[0, -1]], path.points[[-1, 0]]
             total = cost[:, None] + np.hypot(here[:, None, 0] - enter[None, :, 0], here[:, None, 1] - enter[None, :, 1])
             back = np.argmin(total, axis=0)
             cost = total[back, np.arange(len(options))]

@@ -47,7 +47,7 @@ of a minimum spanning tree. That keeps the bounds O(n log n) in the number of po
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
@@ -111,7 +111,7 @@ class RunTime:
         return self.cutting + self.pierce + self.bound_travel
 
     def __add__(self, other: "RunTime") -> "RunTime":
-        return RunTime(*(a + b for a, b in zip(_fields(self), _fields(other))))
+        return RunTime(*(a + b for a, b in zip(astuple(self), astuple(other))))
 
     def to_dict(self) -> dict:
         """Seconds and millimetres, rounded to 0.1 (what job.json's ``extras["time"]`` holds)."""
@@ -125,10 +125,6 @@ class RunTime:
             "bound_travel_mm": round(self.bound_travel_mm, 1),
             "paths": self.paths,
         }
-
-
-def _fields(t: RunTime) -> tuple:
-    return (t.cutting, t.travel, t.pierce, t.travel_mm, t.bound_travel, t.bound_travel_mm, t.paths)
 
 
 @dataclass(frozen=True)
