@@ -2,14 +2,16 @@
 
 stackcad's time is what it does with the user's solids: slice every part's B-rep into
 per-sheet footprints (``slicing.slice_part``), then ``Stack.compile`` (sheet maps, plan,
-stages, the simulation that checks the plan, path order). The baseline is build123d
-alone: ``section`` of all the parts' solids at every sheet's mid-height. Best of three.
+stages, the simulation that checks the plan, path order; the path order's share is shown
+too). The baseline is build123d alone: ``section`` of all the parts' solids at every
+sheet's mid-height. Best of three.
 
 Run:  /work/venv13/bin/python benchmarks/bench_compile.py
 """
 
 from __future__ import annotations
 
+import dataclasses
 import statistics
 
 from common import best_of, models, table, verdict
@@ -39,10 +41,12 @@ def main() -> list[list]:
     for m in models():
         ours = best_of(lambda: stackcad_compile(m.stack))
         base = best_of(lambda: build123d_sections(m.stack))
-        rows.append([m.name, len(m.stack.parts), len(m.stack.sheets), f"{ours:.2f}", f"{base:.2f}", ours / base])
+        order = best_of(lambda: dataclasses.replace(m.job).optimise())  # its share of compile
+        rows.append([m.name, len(m.stack.parts), len(m.stack.sheets), f"{ours:.2f}", f"{order:.2f}",
+                     f"{base:.2f}", ours / base])
     print("3. compile time (s): stackcad vs build123d sectioning every sheet (target ratio <= %.0f)" % TARGET)
-    print(table(["model", "parts", "sheets", "stackcad", "build123d", "ratio"], rows))
-    ratio = statistics.geometric_mean(r[5] for r in rows)
+    print(table(["model", "parts", "sheets", "stackcad", "of which order", "build123d", "ratio"], rows))
+    ratio = statistics.geometric_mean(r[-1] for r in rows)
     print(f"geometric mean ratio {ratio:.1f}: {verdict(ratio, TARGET)}")
     return rows
 
