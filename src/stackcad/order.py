@@ -150,11 +150,11 @@ def order_ops(job: "Job", machine=None, material=None) -> Ordering:
 
     sets = plan(job.ops)
     before = sum(travel_mm(s) for s in sets)
-    merged_ops, merged, _ = merge_overlaps(job.ops, sets)
-    merged_sets = plan(merged_ops)
-    doubled = doubled_cuts(merged_sets, _MERGED)  # what stays doubled, by the ids it now has
-    ordered = _order(merged_ops, merged_sets)
-    planned = _order(merged_ops, merged_sets, optimise=False)  # the planner's order, grouped by pen
+    merged_ops, merged, doubled = merge_overlaps(job.ops, sets)
+    merged_sets = plan(merged_ops) if merged else sets
+    if merged:  # what stays doubled, by the ids it now has
+        doubled = doubled_cuts(merged_sets, _MERGED)
+    ordered, planned = _order(merged_ops, merged_sets)  # planned: the planner's order, grouped by pen
     (t_ordered, after), (t_planned, travel_planned) = measure(ordered), measure(planned)
     if t_ordered > t_planned + 1e-9:
         ordered, after = planned, travel_planned
@@ -444,32 +444,33 @@ class _Path:
         return self.points if self.closed else self.points[[0, -1]]
 
 
-def _order(ops: list[Op], sets: list["PenSet"], optimise: bool = True) -> list[Op]:
-    """``ops`` stage by stage, pen by pen, each pen's paths in the best order found (or, not
-    ``optimise``-d, in their order in ``ops`` wherever the precedence allows it)."""
-    arrange = _order_pen if optimise else lambda pen, here: _order_pen(pen, here, optimise=False)
+def _order(ops: list[Op], sets: list["PenSet"]) -> tuple[list[Op], list[Op]]:
+    """``ops`` stage by stage, pen by pen: each pen's paths in the best order found, and
+    (second) in their order in ``ops`` wherever the precedence allows it."""
     by_id = {op.id: op for op in ops}
     placed: dict[int, Op] = {}  # as they will run: rotated, reversed
     order: list[int] = []
+    planned: list[int] = []
     reversed_ids: set[int] = set()
     for pen_set in sets:
         here: Point = (0.0, 0.0)
         for pen in pen_set.pens:
             ids = list(dict.fromkeys(t.op for t in pen.paths))
-            for op, choice in arrange([by_id[k] for k in ids if k not in placed], here):
+            best, given = _order_pen([by_id[k] for k in ids if k not in placed], here)
+            for op, choice in best:
                 placed[op.id] = _run_as(op, choice)
                 order.append(op.id)
                 reversed_ids.update([op.id] if not op.closed and choice else [])
+            planned += [op.id for op in given]
             position = {k: n for n, k in enumerate(order)}
             last = placed[max(ids, key=position.__getitem__)]  # a pen of placed ops runs them as placed
             here = last.points[0] if last.closed else last.points[-1]
-    out = []
-    for k in order:
-        op = placed[k]
-        if op.kind == "release" and op.parent in reversed_ids:
-            op = dataclasses.replace(op, side=_other(op.side))
-        out.append(op)
-    return out + [op for op in ops if op.id not in placed]  # ops no pen runs (none, normally)
+    unplaced = [op for op in ops if op.id not in placed]  # ops no pen runs (none, normally)
+    ordered = [
+        dataclasses.replace(op, side=_other(op.side)) if op.kind == "release" and op.parent in reversed_ids else op
+        for op in (placed[k] for k in order)
+    ]
+    return ordered + unplaced, [by_id[k] for k in planned] + unplaced
 
 
 def _run_as(op: Op, choice: int) -> Op:
@@ -486,13 +487,11 @@ def _other(side: str | None) -> str | None:
     return {"left": "right", "right": "left"}.get(side, side)
 
 
-def _order_pen(ops: list[Op], start: Point, optimise: bool = True) -> list[tuple[Op, int]]:
-    """The ops of one pen in run order, each with its choice (see ``_Path``), from ``start``.
-
-    Not ``optimise``-d: the given order, changed only where the precedence needs it.
-    """
+def _order_pen(ops: list[Op], start: Point) -> tuple[list[tuple[Op, int]], list[Op]]:
+    """The ops of one pen in the best run order found from ``start``, each with its choice
+    (see ``_Path``); and the given order, changed only where the precedence needs it."""
     if not ops:
-        return []
+        return [], []
     n = len(ops)
     pairs = enclosures([(op.points, op.closed) for op in ops])
     succ: list[list[int]] = [[] for _ in range(n)]
@@ -503,13 +502,11 @@ def _order_pen(ops: list[Op], start: Point, optimise: bool = True) -> list[tuple
     given = _earliest_first(succ, pred)
     if given is None:  # rounding can make rings cross; keep the given order then
         log.warning("path order: contours of op %d cross; its pen keeps the planner's order", ops[0].id)
-        return [(op, 0) for op in ops]
-    if not optimise:
-        return [(ops[i], 0) for i in given]
+        return [(op, 0) for op in ops], list(ops)
     paths = [_Path(op) for op in ops]
     starts = [_greedy(paths, start, succ, pred), (given, [0] * n)]
     _, seq, choice = min((_Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
-    return [(ops[i], choice[i]) for i in seq]
+    return [(ops[i], choice[i]) for i in seq], [ops[i] for i in given]
 
 
 def _earliest_first(succ: list[list[int]], pred: list[list[int]]) -> list[int] | None:
