@@ -20,7 +20,7 @@ TARGET = 3.0
 
 
 def stackcad_compile(stack) -> None:
-    from stackcad.slicing import slice_part
+    from stackcad.model.slicing import slice_part
 
     for part in stack.parts:
         slice_part(part.name, part.shape, stack.boundaries, stack.tolerance, stack.snap)

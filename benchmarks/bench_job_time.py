@@ -4,8 +4,8 @@ The naive export (``common.naive_job``) cuts every body region's outline and hol
 every sheet as its own operation at that sheet, sheet by sheet in model order: no
 coincident boundaries merged into one deeper cut, no sorting. It is not even a working
 job (no welds, releases or heals), so it only bounds what merging and ordering buy. The
-planner's own order of our ops, before ``stackcad.order``, is shown as well, so the
-ordering's share is visible. Times are ``stackcad.timing`` estimates on the job's machine.
+planner's own order of our ops, before ``stackcad.job.order``, is shown as well, so the
+ordering's share is visible. Times are ``stackcad.job.timing`` estimates on the job's machine.
 
 Run:  /work/venv13/bin/python benchmarks/bench_job_time.py
 """

@@ -17,9 +17,9 @@ import shapely
 from shapely.geometry import Point, Polygon, box
 from shapely.ops import unary_union
 
-from stackcad.ops import Op, Stage
+from stackcad.model.sheetmap import Region, SheetMap
 from stackcad.process import DEFAULT_PROCESS
-from stackcad.sheetmap import Region, SheetMap
+from stackcad.process.ops import Op, Stage
 from stackcad.simulate import simulate
 
 WIDTH, HEIGHT, SHEETS, PITCH = 600.0, 300.0, 6, 25.0

@@ -1,7 +1,7 @@
 """Benchmark 2: the travel of our order against the travel lower bound.
 
 Per model: travel in the planner's order and in ours (every pen set from the origin, as
-``stackcad.timing`` measures it), the bound the report prints (``timing.travel_bound``:
+``stackcad.job.timing`` measures it), the bound the report prints (``timing.travel_bound``:
 the largest of the nearest-move, spanning-tree and chain bounds, groups of up to
 ``timing.EXACT`` paths run through exactly), and a tighter bound that runs groups of up to
 10 paths through exactly (too slow for every build, fine here). The tight bound is the
@@ -18,7 +18,7 @@ import time
 
 from common import models, table, verdict
 
-from stackcad.timing import travel_bound, travel_mm
+from stackcad.job.timing import travel_bound, travel_mm
 
 TARGET = 1.15
 TIGHT = 10

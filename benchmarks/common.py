@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
 logging.getLogger("build123d").setLevel(logging.WARNING)
-warnings.filterwarnings("ignore", module="stackcad.stack")  # tall-stack warnings of generated models
+warnings.filterwarnings("ignore", module="stackcad.model.stack")  # tall-stack warnings of generated models
 
 
 @dataclass
@@ -104,7 +104,7 @@ def naive_job(job):
     sheet as its own closed cut at that sheet, sheet by sheet in model order, one stage, no
     merging, no sorting (the ops run as listed)."""
     from stackcad.job import Job
-    from stackcad.ops import Op, Stage
+    from stackcad.process.ops import Op, Stage
 
     ops = []
     for m in job.sheet_maps:
@@ -140,8 +140,8 @@ def table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
 
 
 def fmt(seconds: float) -> str:
-    """m:ss (stackcad.timing's format)."""
-    from stackcad.timing import fmt_time
+    """m:ss (stackcad.job.timing's format)."""
+    from stackcad.job.timing import fmt_time
 
     return fmt_time(seconds)
 

@@ -66,7 +66,7 @@ def minutes(seconds: float) -> str:
 
 
 def row(name: str, job) -> str:
-    from stackcad.ops import KINDS
+    from stackcad.process.ops import KINDS
 
     thick = sorted({m.thickness for m in job.sheet_maps})
     sheets = f"{len(job.sheet_maps)} x {thick[0]:g} mm" if len(thick) == 1 else f"{len(job.sheet_maps)} ({', '.join(f'{t:g}' for t in job.thicknesses)} mm)"

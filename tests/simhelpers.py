@@ -7,8 +7,8 @@ import math
 from shapely.geometry import LineString, Polygon, box
 from shapely.ops import unary_union
 
-from stackcad.ops import Op, Stage
-from stackcad.sheetmap import Region, SheetMap
+from stackcad.model.sheetmap import Region, SheetMap
+from stackcad.process.ops import Op, Stage
 
 WIDTH = HEIGHT = 20.0
 THICKNESS = 3.0

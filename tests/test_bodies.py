@@ -7,7 +7,7 @@ from build123d import Box, Color, Compound, Pos, Rectangle
 
 from stackcad import Stack
 from stackcad.errors import BodyError, PartError
-from stackcad.stack import Body, StackWarning
+from stackcad.model.parts import Body, StackWarning
 
 
 @pytest.fixture

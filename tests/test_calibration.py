@@ -1,6 +1,6 @@
 """Calibration: the pattern job, the measurement file, the fit, the profile it writes, the CLI.
 
-Synthetic measurements come from stackcad.speed with known parameters; the tolerances
+Synthetic measurements come from stackcad.machine.speed with known parameters; the tolerances
 each test states follow from the scatter it adds (2 % log-normal, about what a fine
 ladder and careful prying give).
 """
@@ -31,9 +31,9 @@ from stackcad.calibration import (
 from stackcad.cli import EXIT_ERROR, main
 from stackcad.errors import PlanError, StackError
 from stackcad.export.units import effective_speed
-from stackcad.pens import SPEED_OVERRIDES, pen_plan
-from stackcad.profiles import load_machine, load_material
-from stackcad.speed import SpeedModel, uniform_speed
+from stackcad.job.pens import SPEED_OVERRIDES, pen_plan
+from stackcad.machine.profiles import load_machine, load_material
+from stackcad.machine.speed import SpeedModel, uniform_speed
 
 DATA = Path(__file__).parent / "data"
 S1 = {2.0: 42.0, 3.0: 29.0, 5.0: 17.5}  # the truth behind the synthetic data (tests/data too)
@@ -510,8 +510,8 @@ def test_cli_fit_bad_input_exits_2_and_writes_nothing(tmp_path, source, extra, f
 def test_a_written_profile_reads_back_equal(tmp_path, name):
     import dataclasses
 
-    from stackcad.profiles import materials
-    from stackcad.profiles.writer import material_toml
+    from stackcad.machine.profiles import materials
+    from stackcad.machine.profiles.writer import material_toml
 
     assert name in materials()
     original = load_material(name)

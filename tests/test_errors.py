@@ -14,12 +14,11 @@ from pathlib import Path
 
 import pytest
 from build123d import Axis, Box, Circle, Cylinder, GeomType, Plane, Pos, Rectangle, chamfer, extrude, fillet
+from conftest import CASES, run_model
 
 import stackcad.errors as errors
 from stackcad import Stack, StackError
 from stackcad.errors import BodyError, OverlapError, PartError, SketchError, StackDefinitionError
-
-from conftest import CASES, run_model
 
 PLACE = re.compile(r"\((-?\d+\.\d), (-?\d+\.\d)\)")
 

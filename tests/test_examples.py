@@ -13,7 +13,6 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-
 from conftest import EXAMPLES, run_model
 
 NAMES = sorted(p.stem for p in EXAMPLES.glob("*.py"))

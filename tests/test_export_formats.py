@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from test_export_jobs import H, closed_ring, demo_job, demo_runs, hausdorff
 
-from stackcad.profiles import load_machine
+from stackcad.machine.profiles import load_machine
 
 ULS_COLORS = ["#000000", "#FF0000", "#00FF00", "#FFFF00", "#0000FF", "#FF00FF", "#00FFFF", "#FF6600"]
 # Arcs stand in for polyline runs whose chords are within 0.05 mm of them (export.arcs).
@@ -49,7 +49,8 @@ def assert_same_paths(drawn: list[list[tuple[float, float]]], tol: float = GEOME
 # -- SVG -------------------------------------------------------------------------
 def svg_paths(files: list[Path]):
     """(layer label, stroke, width, polyline y up) of every path, in document order."""
-    from svgelements import SVG, Group, Move, Path as SvgPath
+    from svgelements import SVG, Group, Move
+    from svgelements import Path as SvgPath
 
     out = []
     for file in files:

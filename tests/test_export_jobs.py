@@ -13,8 +13,8 @@ import shapely
 from shapely.geometry import LineString, box
 
 from stackcad.job import Job
-from stackcad.ops import Op, Stage
-from stackcad.sheetmap import Region, SheetMap
+from stackcad.model.sheetmap import Region, SheetMap
+from stackcad.process.ops import Op, Stage
 
 W, H = 100.0, 60.0
 T = 3.0

@@ -9,9 +9,10 @@ from test_export_jobs import T, demo_job, many_settings_job, sheets, two_stage_j
 
 from stackcad.errors import PlanError, ProfileError
 from stackcad.job import Job
-from stackcad.ops import Op, Stage
-from stackcad.pens import pen_plan
-from stackcad.profiles import load_machine, load_material
+from stackcad.job.pens import pen_plan
+from stackcad.job.timing import run_time
+from stackcad.machine.profiles import load_machine, load_material
+from stackcad.process.ops import Op, Stage
 
 S1, E = 28.3, -0.02 * T + 0.854  # acrylic-3mm: S_1 and the exponent of a 3 mm sheet
 ACRYLIC = load_material("acrylic-3mm")
@@ -114,7 +115,7 @@ def test_time_estimate_by_hand():
     job = Job("line", sheets(1), {}, [Stage(0, [0])], [Op(0, 0, "cut", 0, [(0, 0), (100, 0)])])
     machine = load_machine("uls-vls3.50")
     (only,) = pen_plan(job, machine, ACRYLIC)
-    assert only.seconds(machine) == pytest.approx(100 / S1 + S1 / machine.acceleration)
+    assert run_time(only, machine, bound=False).seconds == pytest.approx(100 / S1 + S1 / machine.acceleration)
 
 
 @pytest.mark.parametrize(
@@ -137,7 +138,7 @@ def test_ops_the_pens_cannot_express(op, message):
 def test_a_pen_faster_than_the_machine_is_refused(tmp_path):
     from importlib import resources
 
-    text = (resources.files("stackcad.profiles") / "machines" / "grbl-z.toml").read_text()
+    text = (resources.files("stackcad.machine.profiles") / "machines" / "grbl-z.toml").read_text()
     path = tmp_path / "slow.toml"
     path.write_text(text.replace("max_speed = 100.0", "max_speed = 20.0"))
     with pytest.raises(ProfileError, match="at most 20 mm/s"):

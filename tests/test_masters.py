@@ -12,7 +12,6 @@ import math
 
 import pytest
 from shapely.geometry import Point, Polygon
-
 from stackcad.masters import catalogue
 from stackcad.masters.base import footprint
 from stackcad.masters.examples import EXAMPLES
@@ -161,9 +160,9 @@ def test_crank_link_runs_over_the_bearing_cover(compiled):
 
 def test_floating_pin_is_a_rivet_every_link_turns_on():
     from build123d import Pos, Rectangle
+    from stackcad.masters import pin_joint
 
     from stackcad import Stack
-    from stackcad.masters import pin_joint
 
     stack = Stack(sheets=4, thickness=3.0, size=(90, 40))
     pin = pin_joint(stack, (30, 20), floating=True)

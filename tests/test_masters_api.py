@@ -7,12 +7,10 @@ import inspect
 from pathlib import Path
 
 import pytest
+import stackcad.masters as masters
 from build123d import Circle, Pos, Rectangle
 from click.testing import CliRunner
-
-import stackcad.masters as masters
-from stackcad import Stack, StackError
-from stackcad.cli import main
+from conftest import state
 from stackcad.masters import (
     MasterError,
     ParameterError,
@@ -27,7 +25,8 @@ from stackcad.masters import (
     spur_gear,
 )
 
-from conftest import state
+from stackcad import Stack, StackError
+from stackcad.cli import main
 
 MASTERS_DIR = Path(masters.__file__).resolve().parent
 PUBLIC = {"Stack", "StackError", "Process"}

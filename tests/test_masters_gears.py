@@ -8,11 +8,11 @@ import pytest
 from build123d import Pos, Rectangle
 from shapely import affinity
 from shapely.geometry import Point
-
-from stackcad import Stack
 from stackcad.masters import GearPlan, ParameterError, gear_pair, rack_and_pinion, spur_gear
 from stackcad.masters.base import footprint
 from stackcad.masters.gears import default_backlash, involute, min_backlash
+
+from stackcad import Stack
 
 KERF = 0.2
 

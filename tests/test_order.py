@@ -14,10 +14,11 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, box
 
 from stackcad.job import Job
-from stackcad.ops import Op, Stage
-from stackcad.order import Merge, _cut_out, doubled_cuts, enclosures, merge_overlaps, order_ops, violations
-from stackcad.sheetmap import Region, SheetMap
-from stackcad.timing import job_time
+from stackcad.job.order import Merge, doubled_cuts, enclosures, merge_overlaps, order_ops, violations
+from stackcad.job.order.merges import cut_out as _cut_out
+from stackcad.job.timing import job_time
+from stackcad.model.sheetmap import Region, SheetMap
+from stackcad.process.ops import Op, Stage
 
 TOP = 2  # three sheets, one stage
 

@@ -11,8 +11,8 @@ from build123d import Pos, Rectangle
 from svgelements import SVG, Shape
 
 from stackcad import Job, Stack, StackError
-from stackcad.ops import KINDS
 from stackcad.preview import OP_COLOURS, PALETTE, body_colours, save_preview, to_png, to_svg
+from stackcad.process.ops import KINDS
 
 
 @pytest.fixture(scope="module")

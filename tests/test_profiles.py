@@ -10,8 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from stackcad.errors import ProfileError
-from stackcad.process import Process
-from stackcad.profiles import (
+from stackcad.machine.profiles import (
     DEFAULT_MACHINE,
     DEFAULT_MATERIAL,
     load_machine,
@@ -19,7 +18,8 @@ from stackcad.profiles import (
     machines,
     materials,
 )
-from stackcad.speed import SpeedModel, cut_speeds, speed_through, uniform_speed
+from stackcad.machine.speed import SpeedModel, cut_speeds, speed_through, uniform_speed
+from stackcad.process import Process
 
 ULS_COLORS = ("#000000", "#FF0000", "#00FF00", "#FFFF00", "#0000FF", "#FF00FF", "#00FFFF", "#FF6600")
 
@@ -113,7 +113,7 @@ def test_invalid_toml_names_the_file(tmp_path):
 def load_material_text() -> str:
     from importlib import resources
 
-    return (resources.files("stackcad.profiles") / "materials" / "acrylic-3mm.toml").read_text()
+    return (resources.files("stackcad.machine.profiles") / "materials" / "acrylic-3mm.toml").read_text()
 
 
 # -- machines --------------------------------------------------------------------
@@ -137,7 +137,7 @@ def test_lightburn_and_grbl_machines():
 def test_malformed_machine_names_file_and_key(tmp_path):
     from importlib import resources
 
-    text = (resources.files("stackcad.profiles") / "machines" / "grbl-z.toml").read_text()
+    text = (resources.files("stackcad.machine.profiles") / "machines" / "grbl-z.toml").read_text()
     for old, new, key in [("count = 30", "count = 31", "pens.colors"), ('laser_on = "M4"', 'laser_on = "M5"', "gcode.laser_on"),
                           ('formats = ["gcode"', 'formats = ["pdf"', "formats"), ("\nz_sign = -1", "\nz_sign = 2", "pens.z_sign"),
                           ('formats = ["gcode"', 'formats = ["las", "gcode"', "pens.count")]:

@@ -22,8 +22,8 @@ from hypothesis import strategies as st
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from shapely.geometry import box
-
 from simhelpers import Ops, offset_path, one_stage, sheet
+
 from stackcad.process import DEFAULT_PROCESS
 from stackcad.simulate import simulate
 

@@ -6,9 +6,9 @@ import re
 
 import pytest
 from shapely.geometry import Point, box
-
 from simhelpers import Ops, circle, disc, one_stage, rect, sheet
-from stackcad.ops import Stage
+
+from stackcad.process.ops import Stage
 from stackcad.simulate import Outcome, Piece, Problem, simulate
 
 PLACE = re.compile(r"\(\d+\.\d, \d+\.\d\)")

@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 from shapely.geometry import Polygon, box
 
 from stackcad import Stack
-from stackcad.sheetmap import OUTSIDE
-from stackcad.stack import Body
+from stackcad.model.parts import Body
+from stackcad.model.sheetmap import OUTSIDE
 
 # -- the scissors, by hand ---------------------------------------------------------------
 # examples/scissors.py: ring = annulus r 15 / 9.5 at (32, 25); shank = 50 x 12 at (70, 25),

@@ -11,7 +11,7 @@ from build123d import Box, BuildSketch, Circle, Locations, Plane, Pos, Rectangle
 
 from stackcad import Stack, StackError
 from stackcad.errors import BodyError, PartError
-from stackcad.stack import StackWarning
+from stackcad.model.parts import StackWarning
 
 UNEQUAL = [2.0, 3.0, 5.0, 1.5]
 TOPS = [0.0, 2.0, 5.0, 10.0, 11.5]  # cumulative sums of UNEQUAL, by hand

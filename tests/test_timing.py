@@ -14,11 +14,8 @@ from hypothesis import strategies as st
 from shapely.geometry import box
 
 from stackcad.job import Job
-from stackcad.ops import Op, Stage
-from stackcad.pens import Toolpath
-from stackcad.profiles import load_machine
-from stackcad.sheetmap import Region, SheetMap
-from stackcad.timing import (
+from stackcad.job.pens import Toolpath
+from stackcad.job.timing import (
     chain_bound,
     closest_pairs,
     fmt_time,
@@ -27,6 +24,9 @@ from stackcad.timing import (
     spanning_tree,
     travel_bound,
 )
+from stackcad.machine.profiles import load_machine
+from stackcad.model.sheetmap import Region, SheetMap
+from stackcad.process.ops import Op, Stage
 
 MACHINE = dataclasses.replace(load_machine("uls-vls3.50"), travel_speed=500.0, acceleration=3000.0, pierce_time=0.5)
 

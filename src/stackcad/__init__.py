@@ -8,7 +8,7 @@ stays fast.
 from __future__ import annotations
 
 from .errors import StackError
-from .process import Process
+from .process.constants import Process
 
 __version__ = "0.1.0"
 
@@ -18,11 +18,11 @@ __all__ = ["Stack", "Job", "StackError", "Process", "__version__"]
 def __getattr__(name: str):
     # Stack and Job pull in shapely/build123d; load them on first use.
     if name == "Stack":
-        from .stack import Stack
+        from .model.stack import Stack
 
         return Stack
     if name == "Job":
-        from .job import Job
+        from .job.job import Job
 
         return Job
     raise AttributeError(f"module 'stackcad' has no attribute {name!r}")

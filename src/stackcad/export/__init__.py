@@ -17,12 +17,13 @@ from types import ModuleType
 from typing import TYPE_CHECKING, Iterable
 
 from ..errors import ProfileError
-from ..pens import PenSet, pen_plan
-from ..profiles import Machine, Material, as_machine, as_material
+from ..job.pens import PenSet, pen_plan
+from ..job.timing import run_time
+from ..machine.profiles import Machine, Material, as_machine, as_material
 from . import dxf, files, gcode, las, lightburn, readme, svg, table
 
 if TYPE_CHECKING:
-    from ..job import Job
+    from ..job.job import Job
 
 __all__ = ["WRITERS", "save", "outputs"]
 
@@ -100,7 +101,7 @@ def _with_pens(job: "Job", sets: list[PenSet], machine: Machine) -> "Job":
             "stage": s.stage.index,
             "set": s.number,
             "machine": machine.name,
-            "seconds": round(s.seconds(machine), 1),
+            "seconds": round(run_time(s, machine, bound=False).seconds, 1),
             "table_offset": s.table_offset,
             "before": list(s.before),
             "after": list(s.after),

@@ -18,9 +18,9 @@ from typing import TYPE_CHECKING, Iterator
 from .arcs import Arc, segments
 
 if TYPE_CHECKING:
-    from ..job import Job
-    from ..pens import PenSet, Toolpath
-    from ..profiles import Machine
+    from ..job.job import Job
+    from ..job.pens import PenSet, Toolpath
+    from ..machine.profiles import Machine
 
 VERSION = "R2010"
 PLACES = 6

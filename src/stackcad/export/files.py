@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from ..pens import PenSet
+    from ..job.pens import PenSet
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 TABLE = "settings.csv"

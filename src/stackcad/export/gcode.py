@@ -20,9 +20,9 @@ from .arcs import Arc, segments
 from .units import mm_per_min, num, s_value
 
 if TYPE_CHECKING:
-    from ..job import Job
-    from ..pens import Pen, PenSet, Toolpath
-    from ..profiles import Machine
+    from ..job.job import Job
+    from ..job.pens import Pen, PenSet, Toolpath
+    from ..machine.profiles import Machine
 
 PLACES = 3
 """Decimals of coordinates (GRBL works in microns)."""

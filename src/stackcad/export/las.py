@@ -18,13 +18,13 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..errors import ProfileError
-from ..profiles.machine import PEN_LIMITS
+from ..machine.profiles.machine import PEN_LIMITS
 from .units import mils, per_mille, speed_percent
 
 if TYPE_CHECKING:
-    from ..job import Job
-    from ..pens import Pen, PenSet
-    from ..profiles import Machine
+    from ..job.job import Job
+    from ..job.pens import Pen, PenSet
+    from ..machine.profiles import Machine
 
 SLOTS = PEN_LIMITS["las"]
 """Per-pen keys always hold eight values, pens 0..7."""

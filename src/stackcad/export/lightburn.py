@@ -19,14 +19,14 @@ import xml.etree.ElementTree as ET
 from typing import TYPE_CHECKING
 
 from ..errors import ProfileError
-from ..profiles.machine import PEN_LIMITS
+from ..machine.profiles.machine import PEN_LIMITS
 from .arcs import Arc, segments
 from .units import num
 
 if TYPE_CHECKING:
-    from ..job import Job
-    from ..pens import Pen, PenSet, Toolpath
-    from ..profiles import Machine
+    from ..job.job import Job
+    from ..job.pens import Pen, PenSet, Toolpath
+    from ..machine.profiles import Machine
 
 APP_VERSION = "1.4.00"
 """Written into the project; LightBurn reads FormatVersion, not this."""

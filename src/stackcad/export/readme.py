@@ -10,13 +10,14 @@ from __future__ import annotations
 import textwrap
 from typing import TYPE_CHECKING
 
+from ..job.timing import run_time
 from . import table
 from .files import TABLE, set_files, stem
 
 if TYPE_CHECKING:
-    from ..job import Job
-    from ..pens import PenSet
-    from ..profiles import Machine, Material
+    from ..job.job import Job
+    from ..job.pens import PenSet
+    from ..machine.profiles import Machine, Material
 
 DESCRIPTIONS = {
     "job.json": "the job: stack, bodies, regions, stages, ops and pens (stackcad reads it back)",
@@ -89,7 +90,7 @@ def _stage(job: "Job", number: int, sets: list["PenSet"], machine: "Machine", na
     # The .las line already says to print the SVG of its set.
     how = [HOW_TO_RUN[f] for f in formats if not (f == "svg" and "las" in formats)]
     for s in sets:
-        minutes, seconds = divmod(round(s.seconds(machine)), 60)
+        minutes, seconds = divmod(round(run_time(s, machine, bound=False).seconds), 60)
         out += ["", f"  Set {s.number} of {len(sets)}: files {stem(name, s)}.*  (about {minutes} min {seconds:02d} s)"]
         for line in [*s.before, *(h.format(stem=stem(name, s)) for h in how)]:
             out += _wrap(line, "    ")

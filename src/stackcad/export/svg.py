@@ -18,9 +18,9 @@ from .arcs import Arc, Line, segments
 from .units import num
 
 if TYPE_CHECKING:
-    from ..job import Job
-    from ..pens import PenSet, Toolpath
-    from ..profiles import Machine
+    from ..job.job import Job
+    from ..job.pens import PenSet, Toolpath
+    from ..machine.profiles import Machine
 
 SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"

@@ -13,12 +13,19 @@ import io
 from typing import TYPE_CHECKING
 
 from .las import zdisp
-from .units import effective_speed, mm_per_min, num, per_mille, relative_error, speed_percent
+from .units import (
+    effective_speed,
+    mm_per_min,
+    num,
+    per_mille,
+    relative_error,
+    speed_percent,
+)
 
 if TYPE_CHECKING:
-    from ..job import Job
-    from ..pens import Pen, PenSet
-    from ..profiles import Machine
+    from ..job.job import Job
+    from ..job.pens import Pen, PenSet
+    from ..machine.profiles import Machine
 
 COLUMNS = (
     "pen", "colour", "operation", "sheets", "depth mm", "power %", "speed mm/s",

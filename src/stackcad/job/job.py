@@ -1,0 +1,223 @@
+"""Job: the compiled laser job and its intermediate representation, ``job.json``.
+
+A Job holds the design it was compiled from (sheets, bodies, region maps), the stages
+and the ordered operations, and the process numbers it was planned with. It can be
+re-simulated from ``job.json`` alone; docs/job-format.md documents the file.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from shapely.geometry import Polygon
+
+from ..errors import StackError
+from ..model.sheetmap import Region, SheetMap
+from ..process.constants import Process
+from ..process.ops import Op, Stage
+
+FORMAT = "stackcad.job"
+VERSION = 1
+
+
+@dataclass
+class Job:
+    """A compiled job: what to run, in which stages, on which sheets."""
+
+    name: str
+    sheet_maps: list[SheetMap]
+    bodies: dict[str, list[str]]
+    stages: list[Stage]
+    ops: list[Op]
+    process: Process = field(default_factory=Process)
+    material: str = "default"
+    machine: str = "default"
+    provenance: dict[str, Any] = field(default_factory=dict)
+    extras: dict[str, Any] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+    def __repr__(self) -> str:  # the dataclass default would print every region
+        return (
+            f"Job({self.name!r}, {len(self.sheet_maps)} sheets, {len(self.bodies)} bodies, "
+            f"{len(self.ops)} ops, {len(self.stages)} stage{'s' if len(self.stages) != 1 else ''}, "
+            f"material={self.material!r}, machine={self.machine!r})"
+        )
+
+    # -- the design -------------------------------------------------------------
+    @property
+    def thicknesses(self) -> list[float]:
+        return [m.thickness for m in self.sheet_maps]
+
+    @property
+    def width(self) -> float:
+        return self.sheet_maps[0].width
+
+    @property
+    def height(self) -> float:
+        return self.sheet_maps[0].height
+
+    def ops_in(self, stage: int) -> list[Op]:
+        return [op for op in self.ops if op.stage == stage]
+
+    def op(self, op_id: int) -> Op:
+        for o in self.ops:
+            if o.id == op_id:
+                return o
+        raise KeyError(op_id)
+
+    # -- checking ---------------------------------------------------------------
+    def simulate(self):
+        """Run the process model over the ops; returns an Outcome (see simulate.py)."""
+        from ..simulate import simulate
+
+        return simulate(self.sheet_maps, self.ops, self.stages, self.process)
+
+    def verify(self):
+        """What will come out of the machine: an Outcome with ``.ok``, pieces and problems."""
+        return self.simulate()
+
+    def report(self, verify: bool = True) -> str:
+        """Operations per kind, stages, joint strengths and warnings, as text."""
+        from .report import report
+
+        return report(self, self.verify() if verify else None)
+
+    def joints(self):
+        """Welded and healed lengths per body (see report.joints)."""
+        from .report import joints
+
+        return joints(self)
+
+    # -- job.json ---------------------------------------------------------------
+    def to_dict(self) -> dict:
+        return {
+            "format": FORMAT,
+            "version": VERSION,
+            "units": "mm",
+            "name": self.name,
+            "material": self.material,
+            "machine": self.machine,
+            "provenance": self.provenance,
+            "process": self.process.to_dict(),
+            "work_area": {"width": self.width, "height": self.height},
+            "sheets": [
+                {"index": m.index, "z": round(m.z, 6), "thickness": m.thickness}
+                for m in self.sheet_maps
+            ],
+            "bodies": [{"name": b, "parts": parts} for b, parts in self.bodies.items()],
+            "regions": [
+                {
+                    "sheet": m.index,
+                    "label": r.label,
+                    "exterior": _ring(r.polygon.exterior.coords),
+                    "holes": [_ring(h.coords) for h in r.polygon.interiors],
+                }
+                for m in self.sheet_maps
+                for r in m.regions
+            ],
+            "stages": [s.to_dict() for s in self.stages],
+            "ops": [o.to_dict() for o in self.ops],
+            **({"extras": self.extras} if self.extras else {}),
+        }
+
+    def to_json(self, path: str | Path | None = None) -> str:
+        """The job as JSON text; also written to ``path`` when given."""
+        text = json.dumps(self.to_dict(), indent=1, sort_keys=False) + "\n"
+        if path is not None:
+            Path(path).write_text(text, encoding="utf-8")
+        return text
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Job":
+        if d.get("format") != FORMAT:
+            raise StackError(f"not a stackcad job: format is {d.get('format')!r}, expected {FORMAT!r}")
+        if int(d.get("version", 0)) > VERSION:
+            raise StackError(
+                f"job.json version {d['version']} is newer than this stackcad reads ({VERSION}): upgrade stackcad"
+            )
+        wa = d["work_area"]
+        regions: dict[int, list[Region]] = {}
+        for r in d["regions"]:
+            poly = Polygon(r["exterior"], r.get("holes", []))
+            regions.setdefault(int(r["sheet"]), []).append(Region(r["label"], poly))
+        maps = [
+            SheetMap(
+                index=int(s["index"]),
+                z=float(s.get("z", 0.0)),
+                thickness=float(s["thickness"]),
+                width=float(wa["width"]),
+                height=float(wa["height"]),
+                regions=regions.get(int(s["index"]), []),
+            )
+            for s in d["sheets"]
+        ]
+        return cls(
+            name=d.get("name", "job"),
+            sheet_maps=maps,
+            bodies={b["name"]: list(b["parts"]) for b in d["bodies"]},
+            stages=[Stage.from_dict(s) for s in d["stages"]],
+            ops=[Op.from_dict(o) for o in d["ops"]],
+            process=Process.from_dict(d.get("process", {})),
+            material=d.get("material", "default"),
+            machine=d.get("machine", "default"),
+            provenance=d.get("provenance", {}),
+            extras=d.get("extras", {}),
+        )
+
+    @classmethod
+    def from_json(cls, source: str | Path) -> "Job":
+        """Read a job from JSON text or from a path to a ``job.json`` file."""
+        text = str(source)
+        if not text.lstrip().startswith("{"):
+            text = Path(source).read_text(encoding="utf-8")
+        return cls.from_dict(json.loads(text))
+
+    # -- laser files (stackcad.pens, stackcad.export) ----------------------------
+    def pen_plan(self, machine=None, material=None) -> list:
+        """The PenSets of every stage on ``machine`` (profile, name or path; default: the job's)."""
+        from ..machine.profiles import as_machine, as_material
+        from .pens import pen_plan
+
+        return pen_plan(self, as_machine(machine, self.machine), as_material(material, self.material))
+
+    def estimate(self, machine=None) -> float:
+        """Estimated laser time in seconds over all stages and sets (``timing.run_time``, no bound)."""
+        from ..machine.profiles import as_machine
+        from .timing import run_time
+
+        machine = as_machine(machine, self.machine)
+        return sum(run_time(s, machine, bound=False).seconds for s in self.pen_plan(machine))
+
+    def timing(self, machine=None):
+        """The estimate per stage and in total, split up, with its lower bound (a
+        ``stackcad.timing.JobTime``; ``machine`` defaults to the job's)."""
+        from .timing import job_time
+
+        return job_time(self, machine)
+
+    def optimise(self) -> "Job":
+        """Order the paths inside every pen for less travel and merge doubled cuts, in place
+        (``stackcad.order``); ``extras`` then record what it saved and the time estimate."""
+        from .order import optimise
+
+        return optimise(self)
+
+    def save(self, directory: str | Path, formats=None, name: str | None = None, **profiles) -> list[Path]:
+        """Write the laser files, job.json and README.txt into ``directory`` (see export.save)."""
+        from ..export import save
+
+        return save(self, directory, formats, name, **profiles)
+
+    # -- pictures (stackcad.preview) ---------------------------------------------
+    def _repr_svg_(self) -> str | None:
+        """Jupyter shows a job as its picture: assembled, exploded, toolpaths per stage."""
+        from ..preview import repr_svg
+
+        return repr_svg(self)
+
+
+def _ring(coords) -> list[list[float]]:
+    return [[round(x, 6), round(y, 6)] for x, y in list(coords)[:-1]]

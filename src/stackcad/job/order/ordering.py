@@ -1,0 +1,182 @@
+"""Ordering a job: every pen's paths merged, ordered and checked against the planner's
+order; the result recorded in the job."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from ...process.ops import Op
+from .merges import MERGED_KINDS, Merge, doubled_cuts, merge_overlaps
+from .precedence import Point, enclosures
+from .tours import Tour, TourPath, earliest_first, greedy
+
+if TYPE_CHECKING:
+    from ..job import Job
+    from ..pens import PenSet
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Ordering:
+    """What ``order_ops`` did.
+
+    Attributes:
+        ops: the job's ops in their new order (new Op objects; the job is not changed).
+        travel_before: mm of travel in the planner's order.
+        travel_after: mm of travel in the new order (equal when the planner's order stayed).
+        merged: doubled cuts given up.
+        doubled: doubled cuts kept because both copies are needed: releases depend on
+            them, they release different parents, or they heal a gap from either side.
+    """
+
+    ops: list[Op]
+    travel_before: float
+    travel_after: float
+    merged: tuple[Merge, ...] = ()
+    doubled: tuple[Merge, ...] = ()
+
+    def to_dict(self) -> dict:
+        """The ``extras["order"]`` entry of job.json."""
+        return {
+            "travel_before_mm": round(self.travel_before, 1),
+            "travel_after_mm": round(self.travel_after, 1),
+            "merged": [{"op": m.op, "kept": m.kept, "mm": round(m.length, 4)} for m in self.merged],
+            "doubled": [{"op": m.op, "kept": m.kept, "mm": round(m.length, 4)} for m in self.doubled],
+        }
+
+
+def optimise(job: "Job") -> "Job":
+    """Order ``job``'s paths and merge its doubled cuts in place (see the module docstring);
+    record what was done in ``job.extras["order"]`` and the time estimate on the job's
+    machine in ``job.extras["time"]``. A job the pens cannot express stays as it is."""
+    from ...errors import StackError
+    from ..timing import job_time
+
+    try:
+        result = order_ops(job)
+    except StackError as e:  # e.g. a pen faster than the machine: export will say so
+        log.warning("paths not ordered: %s", e)
+        return job
+    job.ops = result.ops
+    job.extras = {**job.extras, "order": result.to_dict(), "time": job_time(job).to_dict()}
+    return job
+
+
+def order_ops(job: "Job", machine=None, material=None) -> Ordering:
+    """The ops of ``job`` with doubled cuts merged and paths ordered inside every pen.
+
+    ``machine`` and ``material`` (profiles, names or paths; default: the job's) decide the
+    pens and where pen sets start; the order holds on any machine.
+
+    Raises:
+        StackError: the pens cannot express the job (see ``stackcad.pens.pen_plan``).
+    """
+    from ...machine.profiles import as_machine
+    from ..timing import run_time, travel_mm
+
+    machine = as_machine(machine, job.machine)
+
+    def plan(ops: list[Op]) -> list["PenSet"]:
+        return dataclasses.replace(job, ops=ops).pen_plan(machine, material)
+
+    def measure(ops: list[Op]) -> tuple[float, float]:
+        times = [run_time(s, machine, bound=False) for s in plan(ops)]
+        return sum(t.seconds for t in times), sum(t.travel_mm for t in times)
+
+    sets = plan(job.ops)
+    before = sum(travel_mm(s) for s in sets)
+    merged_ops, merged, doubled = merge_overlaps(job.ops, sets)
+    merged_sets = plan(merged_ops) if merged else sets
+    if merged:  # what stays doubled, by the ids it now has
+        doubled = doubled_cuts(merged_sets, MERGED_KINDS)
+    ordered, planned = _order(merged_ops, merged_sets)  # planned: the planner's order, grouped by pen
+    (t_ordered, after), (t_planned, travel_planned) = measure(ordered), measure(planned)
+    if t_ordered > t_planned + 1e-9:
+        ordered, after = planned, travel_planned
+        log.info("path order: kept the planner's order (%.0f mm of travel)", after)
+    else:
+        saved = 100 * (before - after) / before if before > 0 else 0.0
+        log.info("path order: travel %.0f mm -> %.0f mm (%.0f %% less)", before, after, saved)
+    if merged:
+        log.info("merged %d doubled cuts (%.3f mm cut once instead of twice)", len(merged), sum(m.length for m in merged))
+    return Ordering(ordered, before, after, tuple(merged), tuple(doubled))
+
+
+# -- doubled cuts ----------------------------------------------------------------------
+
+
+# -- precedence ------------------------------------------------------------------------
+
+
+# -- ordering --------------------------------------------------------------------------
+
+
+def _order(ops: list[Op], sets: list["PenSet"]) -> tuple[list[Op], list[Op]]:
+    """``ops`` stage by stage, pen by pen: each pen's paths in the best order found, and
+    (second) in their order in ``ops`` wherever the precedence allows it."""
+    by_id = {op.id: op for op in ops}
+    placed: dict[int, Op] = {}  # as they will run: rotated, reversed
+    order: list[int] = []
+    planned: list[int] = []
+    reversed_ids: set[int] = set()
+    for pen_set in sets:
+        here: Point = (0.0, 0.0)
+        for pen in pen_set.pens:
+            ids = list(dict.fromkeys(t.op for t in pen.paths))
+            best, given = _order_pen([by_id[k] for k in ids if k not in placed], here)
+            for op, choice in best:
+                placed[op.id] = _run_as(op, choice)
+                order.append(op.id)
+                reversed_ids.update([op.id] if not op.closed and choice else [])
+            planned += [op.id for op in given]
+            position = {k: n for n, k in enumerate(order)}
+            last = placed[max(ids, key=position.__getitem__)]  # a pen of placed ops runs them as placed
+            here = last.points[0] if last.closed else last.points[-1]
+    unplaced = [op for op in ops if op.id not in placed]  # ops no pen runs (none, normally)
+    ordered = [
+        dataclasses.replace(op, side=_other(op.side)) if op.kind == "release" and op.parent in reversed_ids else op
+        for op in (placed[k] for k in order)
+    ]
+    return ordered + unplaced, [by_id[k] for k in planned] + unplaced
+
+
+def _run_as(op: Op, choice: int) -> Op:
+    """``op`` started at vertex ``choice`` (closed), or reversed if ``choice`` is 1 (open)."""
+    if op.closed:
+        return dataclasses.replace(op, points=op.points[choice:] + op.points[:choice]) if choice else op
+    if not choice:
+        return op
+    side = _other(op.side) if op.kind == "heal" else op.side
+    return dataclasses.replace(op, points=op.points[::-1], side=side)
+
+
+def _other(side: str | None) -> str | None:
+    return {"left": "right", "right": "left"}.get(side, side)
+
+
+def _order_pen(ops: list[Op], start: Point) -> tuple[list[tuple[Op, int]], list[Op]]:
+    """The ops of one pen in the best run order found from ``start``, each with its choice
+    (see ``TourPath``); and the given order, changed only where the precedence needs it."""
+    if not ops:
+        return [], []
+    n = len(ops)
+    pairs = enclosures([(op.points, op.closed) for op in ops])
+    succ: list[list[int]] = [[] for _ in range(n)]
+    pred: list[list[int]] = [[] for _ in range(n)]
+    for i, o in pairs:
+        succ[i].append(o)
+        pred[o].append(i)
+    given = earliest_first(succ, pred)
+    if given is None:  # rounding can make rings cross; keep the given order then
+        log.warning("path order: contours of op %d cross; its pen keeps the planner's order", ops[0].id)
+        return [(op, 0) for op in ops], list(ops)
+    paths = [TourPath(op) for op in ops]
+    starts = [greedy(paths, start, succ, pred), (given, [0] * n)]
+    _, seq, choice = min((Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
+    return [(ops[i], choice[i]) for i in seq], [ops[i] for i in given]
+
+

@@ -1,0 +1,144 @@
+"""The human-readable report of a job: operations, stages, joint strengths, warnings.
+
+Joint strength follows the paper's measurements: a weld holds ``weld_strength_kpa`` over
+a ``joint_width`` wide path, a heal ``heal_strength_kpa`` (PROCESS.md). A joint is the
+fused length between one body's material in two adjacent sheets, read along each path
+from the design's labels either side of it, minus what releases take away.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+
+from ..process.ops import KINDS
+
+MIN_JOINT_N = 10.0
+"""Joints weaker than this (about 1 kg) are flagged."""
+
+
+@dataclass(frozen=True)
+class Joint:
+    body: str
+    kind: str  # "weld" (between sheets) or "heal" (inside a sheet)
+    sheets: tuple[int, ...]
+    length: float  # mm
+
+    def strength_n(self, process) -> float:
+        kpa = process.weld_strength_kpa if self.kind == "weld" else process.heal_strength_kpa
+        return self.length * process.joint_width * kpa * 1e-3  # mm * mm * kPa = 1e-3 N
+
+    def describe(self, process) -> str:
+        where = f"sheets {self.sheets[0]}-{self.sheets[1]}" if self.kind == "weld" else f"sheet {self.sheets[0]}"
+        n = self.strength_n(process)
+        return f"{self.kind} {self.body!r} {where}: {self.length:.1f} mm, {n:.0f} N (~{n / 9.81:.1f} kg)"
+
+
+def joints(job) -> list[Joint]:
+    """Welded and healed lengths per body and sheet pair, from the ops and the design."""
+    stage_top = {s.index: s.top for s in job.stages}
+    released: dict[int, list[tuple[str, int]]] = {}
+    for op in job.ops:
+        if op.kind == "release" and op.parent is not None:
+            released.setdefault(op.parent, []).append((op.side, op.sheet - 1))
+    acc: Counter = Counter()
+    probe = job.process.kerf
+    for op in job.ops:
+        if op.kind not in ("cut", "weld", "heal"):
+            continue
+        top = stage_top[op.stage]
+        for (x0, y0), (x1, y1) in _edges(op):
+            seg = math.dist((x0, y0), (x1, y1))
+            if seg < 1e-9:
+                continue
+            nx, ny = -(y1 - y0) / seg, (x1 - x0) / seg
+            mx, my = (x0 + x1) / 2, (y0 + y1) / 2
+            if op.kind == "heal":
+                lab = job.sheet_maps[op.sheet].label_at(mx + probe * nx, my + probe * ny)
+                if isinstance(lab, str):
+                    acc[(lab, "heal", (op.sheet,))] += seg
+                continue
+            lo = op.sheet - 1 if op.kind == "weld" else op.sheet
+            for side, sgn in (("left", 1), ("right", -1)):
+                px, py = mx + sgn * probe * nx, my + sgn * probe * ny
+                cut_off = min([i for s, i in released.get(op.id, []) if s == side], default=top)
+                for i in range(lo, min(top, cut_off)):
+                    a = job.sheet_maps[i].label_at(px, py)
+                    b = job.sheet_maps[i + 1].label_at(px, py)
+                    if isinstance(a, str) and a == b:
+                        acc[(a, "weld", (i, i + 1))] += seg
+    return [Joint(b, k, s, length) for (b, k, s), length in sorted(acc.items())]
+
+
+def report(job, outcome=None) -> str:
+    """The job as text: what it does, how strong its joints are, what to watch."""
+    p = job.process
+    lines = [
+        f"job '{job.name}': {len(job.sheet_maps)} sheets ({', '.join(f'{t:g}' for t in job.thicknesses)} mm), "
+        f"{len(job.bodies)} bodies, material {job.material}, machine {job.machine}"
+    ]
+    counts = Counter(op.kind for op in job.ops)
+    lines.append("operations: " + ", ".join(f"{counts[k]} {k}" for k in KINDS) + f" ({len(job.ops)} in all)")
+    for kind in KINDS:
+        length = sum(op.length for op in job.ops if op.kind == kind)
+        if length:
+            lines.append(f"  {kind:8s} {length:9.1f} mm of path")
+    lines.append(f"stages: {len(job.stages)}")
+    for s in job.stages:
+        n = sum(1 for op in job.ops if op.stage == s.index)
+        lines.append(f"  stage {s.index + 1}: sheets {s.sheets[0]}-{s.sheets[-1]}, {n} ops. {s.instructions}")
+    lines += time_lines(job)
+    js = joints(job)
+    if js:
+        lines.append("joints:")
+        for j in js:
+            flag = "  <- weak" if j.strength_n(p) < MIN_JOINT_N else ""
+            lines.append(f"  {j.describe(p)}{flag}")
+    warns = list(getattr(job, "warnings", []) or [])
+    if outcome is not None:
+        warns += [w.message for w in outcome.warnings]
+    weak = [j for j in js if j.strength_n(p) < MIN_JOINT_N]
+    warns += [f"weak joint: {j.describe(p)}" for j in weak]
+    if warns:
+        lines.append("warnings:")
+        lines += [f"  - {w}" for w in dict.fromkeys(warns)]
+    if outcome is not None:
+        lines.append("verify: " + ("ok" if outcome.ok else "FAILED"))
+    return "\n".join(lines)
+
+
+def time_lines(job) -> list[str]:
+    """The time estimate on the job's machine (stackcad.timing) and what path ordering
+    did (``extras["order"]``, see stackcad.order)."""
+    from ..errors import StackError
+    from .timing import job_time
+
+    try:
+        lines = job_time(job).lines()
+    except StackError as e:  # e.g. a pen faster than the machine: the report stands without it
+        lines = [f"time: not estimated ({e})"]
+    order = job.extras.get("order")
+    if order:
+        before, after = order["travel_before_mm"], order["travel_after_mm"]
+        saved = f" ({100 * (before - after) / before:.0f} % less)" if before > 0 else ""
+        lines.append(f"path order: travel {before:.0f} mm in the planner's order, {after:.0f} mm ordered{saved}")
+        merged = order.get("merged", [])
+        if merged:
+            mm = sum(m["mm"] for m in merged)
+            pairs = ", ".join(f"op {m['op']} along op {m['kept']}" for m in merged)
+            lines.append(f"  doubled cuts merged: {mm:.2f} mm now cut once instead of twice ({pairs})")
+        doubled = order.get("doubled", [])
+        if doubled:
+            mm = sum(m["mm"] for m in doubled)
+            ops = ", ".join(sorted({str(m["op"]) for m in doubled}, key=int)[:8]) + (", ..." if len(doubled) > 8 else "")
+            lines.append(
+                f"  still run twice: {mm:.2f} mm in {len(doubled)} places (ops {ops}): both copies are "
+                f"needed, for releases or for heals from either side"
+            )
+    return lines
+
+
+def _edges(op):
+    pts = list(op.points) + ([op.points[0]] if op.closed else [])
+    return zip(pts, pts[1:])

@@ -1,0 +1,158 @@
+"""Per-sheet region maps: the design as the planner and the simulator see it.
+
+A SheetMap partitions the work area of one sheet into regions, each labelled with a body
+name or ``None`` for surplus. It is plain shapely data (no build123d), so a job read back
+from ``job.json`` carries the same maps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterator
+
+from shapely import STRtree
+from shapely.geometry import LineString, MultiLineString, Point, Polygon, box
+from shapely.ops import linemerge, unary_union
+
+SURPLUS = None
+"""Label of material that belongs to no body."""
+
+
+@dataclass(frozen=True)
+class Region:
+    """One connected cell of a sheet: a body's material or surplus."""
+
+    label: str | None
+    polygon: Polygon
+
+    @property
+    def is_surplus(self) -> bool:
+        return self.label is None
+
+
+@dataclass(frozen=True)
+class ExactEdge:
+    """A B-rep edge of a part's outline in a sheet, kept exact for output."""
+
+    part: str
+    kind: str  # "line", "arc", "circle", "spline", ...
+    points: tuple[tuple[float, float], ...]  # discretised at the stack's tolerance
+    center: tuple[float, float] | None = None
+    radius: float | None = None
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """Linework where two different labels meet in one sheet."""
+
+    labels: tuple[str | None, str | None]
+    geometry: MultiLineString
+
+
+@dataclass(frozen=True)
+class WeldRequest:
+    """A weld the user asked for between two parts at one interface (``stack.weld(..., strength=)``).
+
+    ``interface`` i joins sheet i and i+1; ``region`` is where the two parts overlap there;
+    the planner welds at least ``min_length`` mm inside it, adding a spiral if boundary
+    welds fall short, and always when ``spiral`` is set.
+    """
+
+    body: str
+    interface: int
+    region: Polygon
+    min_length: float = 0.0
+    spiral: bool = False
+    parts: tuple[str, str] = ("", "")
+
+
+@dataclass
+class SheetMap:
+    """The regions of sheet ``index`` (``z`` .. ``z + thickness``) over the work area."""
+
+    index: int
+    z: float
+    thickness: float
+    width: float
+    height: float
+    regions: list[Region]
+    edges: list[ExactEdge] = field(default_factory=list)
+    _tree: STRtree | None = field(default=None, init=False, repr=False, compare=False)
+
+    @property
+    def work_area(self) -> Polygon:
+        return box(0.0, 0.0, self.width, self.height)
+
+    @property
+    def labels(self) -> list[str | None]:
+        """Distinct labels present, bodies first (sorted), then surplus if any."""
+        bodies = sorted({r.label for r in self.regions if r.label is not None})
+        return bodies + ([None] if any(r.is_surplus for r in self.regions) else [])
+
+    def area(self, label: str | None) -> float:
+        return sum(r.polygon.area for r in self.regions if r.label == label)
+
+    def geometry(self, label: str | None):
+        """Union of the regions with this label."""
+        return unary_union([r.polygon for r in self.regions if r.label == label])
+
+    def label_at(self, x: float, y: float) -> str | None | object:
+        """Label of the region containing (x, y); ``OUTSIDE`` off the work area."""
+        if self._tree is None:
+            self._tree = STRtree([r.polygon for r in self.regions])
+        p = Point(x, y)
+        for i in self._tree.query(p, predicate="intersects"):
+            return self.regions[int(i)].label
+        return OUTSIDE
+
+    def boundaries(self) -> list[Boundary]:
+        """Where different labels meet, one entry per label pair (the sheet's edge excluded)."""
+        by_label: dict = {}
+        for r in self.regions:
+            by_label.setdefault(r.label, []).append(r.polygon)
+        merged = {lab: unary_union(polys) for lab, polys in by_label.items()}
+        order = sorted(merged, key=lambda s: (s is None, s or ""))
+        out = []
+        for i, a in enumerate(order):
+            for b in order[i + 1 :]:
+                shared = merged[a].boundary.intersection(merged[b].boundary)
+                lines = _lines(shared)
+                if lines:
+                    out.append(Boundary((a, b), MultiLineString(lines)))
+        return out
+
+    def __iter__(self) -> Iterator[Region]:
+        return iter(self.regions)
+
+
+class _Outside:
+    def __repr__(self) -> str:
+        return "OUTSIDE"
+
+
+OUTSIDE = _Outside()
+
+
+def _lines(geom) -> list[LineString]:
+    """The 1-D parts of a shapely result, merged into maximal lines."""
+    parts: list[LineString] = []
+    stack = [geom]
+    while stack:
+        g = stack.pop()
+        if g.is_empty:
+            continue
+        if isinstance(g, LineString):
+            if g.length > 0:
+                parts.append(g)
+        elif hasattr(g, "geoms"):
+            stack.extend(g.geoms)
+    if not parts:
+        return []
+    merged = linemerge(parts)
+    return list(merged.geoms) if hasattr(merged, "geoms") else [merged]
+
+
+
+
+
+

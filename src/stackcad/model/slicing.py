@@ -1,0 +1,219 @@
+"""B-rep faces -> per-sheet footprints of one part.
+
+A part is a prism stack: its horizontal faces lie on sheet boundaries and its side faces
+are vertical. Walking the horizontal faces bottom-up gives the cross-section in every
+sheet (a downward-facing face starts material, an upward-facing one ends it), without
+meshing and without boolean sections; the vertical faces' bottom edges give the exact
+outline edges (lines, arcs, splines) kept for output.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+
+from shapely.geometry import Polygon, box
+from shapely.ops import unary_union
+
+from ..errors import PartError, fmt_point
+from .geometry import TOUCH, clean, edge_points, face_polygon, polygons
+from .sheetmap import ExactEdge, Region, SheetMap
+
+NORMAL_TOL = 1e-6
+"""|n_z| below this is vertical, above 1 - this is horizontal."""
+
+
+@dataclass
+class PartSlices:
+    """Where a part lies in the stack."""
+
+    lo: int
+    hi: int
+    footprints: dict[int, object]  # sheet -> shapely (Multi)Polygon
+    edges: dict[int, list[ExactEdge]] = field(default_factory=dict)
+
+
+def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap: float) -> PartSlices:
+    """Footprints of ``shape`` per sheet; ``boundaries`` are the sheet boundary heights z_0..z_n.
+
+    A compound of several solids is sliced solid by solid and the footprints united, so
+    solids that overlap (a compound is not fused) do not cancel each other's faces.
+    """
+    solids = list(shape.solids()) if hasattr(shape, "solids") else []
+    if len(solids) > 1:
+        slices = [slice_part(name, solid, boundaries, tolerance, snap) for solid in solids]
+        sheets = sorted({k for sl in slices for k in sl.footprints})
+        footprints = {k: clean(unary_union([sl.footprints[k] for sl in slices if k in sl.footprints])) for k in sheets}
+        edges: dict[int, list[ExactEdge]] = {}
+        for sl in slices:
+            for k, es in sl.edges.items():
+                edges.setdefault(k, []).extend(es)
+        return PartSlices(sheets[0], sheets[-1], footprints, edges)
+    levels: dict[int, list[tuple[int, object]]] = {}  # boundary index -> [(+1 down / -1 up, polygon)]
+    side_faces = []
+    faces = list(shape.faces())
+    if not faces:
+        raise PartError(f"part '{name}' is empty: it has no faces; check the booleans that made it")
+    for face in faces:
+        kind, nz = _orientation(face)
+        c = face.center()
+        if kind == "horizontal":
+            b = _boundary_index(c.Z, boundaries, snap)
+            if b is None:
+                sheet = _sheet_at(c.Z, boundaries)
+                raise PartError(
+                    f"part '{name}' has a horizontal face at z = {c.Z:.3f} mm inside sheet {sheet} "
+                    f"(sheet boundaries {boundaries[sheet]:.3f} and {boundaries[sheet + 1]:.3f}) at "
+                    f"{fmt_point(c.X, c.Y)}: snap it to a sheet boundary, e.g. build it with "
+                    f"stack.extrude(sketch, sheets=...)"
+                    if sheet is not None
+                    else f"part '{name}' has a horizontal face at z = {c.Z:.3f} mm at {fmt_point(c.X, c.Y)}, "
+                    f"outside the stack (0 .. {boundaries[-1]:.3f} mm): move it into the stack"
+                )
+            levels.setdefault(b, []).append((1 if nz < 0 else -1, face_polygon(face, tolerance)))
+        elif kind == "vertical":
+            side_faces.append(face)
+        else:
+            sheet = _sheet_at(c.Z, boundaries)
+            where = f"sheet {sheet}" if sheet is not None else f"z = {c.Z:.2f} mm"
+            raise PartError(
+                f"part '{name}' has a {kind} side face in {where} at {fmt_point(c.X, c.Y)}: "
+                f"laser cuts are vertical, so side faces must be vertical (remove the taper, "
+                f"chamfer or fillet on edges that are not vertical)"
+            )
+    if not levels:
+        raise PartError(f"part '{name}' has no horizontal faces{_where(shape, boundaries)}: give it a flat "
+                        f"top and bottom on sheet boundaries, e.g. build it with stack.extrude(sketch, sheets=...)")
+
+    footprints: dict[int, object] = {}
+    current = Polygon()
+    order = sorted(levels)
+    for b in order:
+        ups = unary_union([p for s, p in levels[b] if s < 0])
+        downs = unary_union([p for s, p in levels[b] if s > 0])
+        current = clean(current.difference(ups).union(downs))
+        nxt = order[order.index(b) + 1] if b != order[-1] else b
+        for sheet in range(b, nxt):
+            if not current.is_empty:
+                footprints[sheet] = current
+    if not footprints:
+        raise PartError(f"part '{name}' is empty{_where(shape, boundaries)}: its faces enclose no material; "
+                        f"check the booleans that made it")
+    lo, hi = min(footprints), max(footprints)
+    return PartSlices(lo, hi, footprints, _side_edges(name, side_faces, boundaries, tolerance, snap))
+
+
+def _orientation(face) -> tuple[str, float]:
+    """'horizontal', 'vertical', or why not ('tapered', 'chamfered', 'filleted'), and n_z."""
+    if face.geom_type.name == "PLANE":
+        nz = face.normal_at().Z
+        if abs(nz) > 1 - NORMAL_TOL:
+            return "horizontal", nz
+        if abs(nz) < NORMAL_TOL:
+            return "vertical", nz
+        return ("chamfered" if abs(nz) > 0.5 else "tapered"), nz
+    samples = [face.normal_at(u, v).Z for u in (0.1, 0.5, 0.9) for v in (0.1, 0.5, 0.9)]
+    if all(abs(z) < NORMAL_TOL for z in samples):
+        return "vertical", 0.0
+    kind = "tapered" if face.geom_type.name == "CONE" else "filleted or curved"
+    return kind, max(samples, key=abs)
+
+
+def _side_edges(name, faces, boundaries, tolerance, snap) -> dict[int, list[ExactEdge]]:
+    """Exact outline edges per sheet: the bottom edge of each vertical face, for each sheet it spans."""
+    out: dict[int, list[ExactEdge]] = {}
+    for face in faces:
+        bb = face.bounding_box()
+        lo = _boundary_index(bb.min.Z, boundaries, snap)
+        hi = _boundary_index(bb.max.Z, boundaries, snap)
+        if lo is None or hi is None:
+            continue
+        bottom = [e for e in face.edges() if abs(e.bounding_box().max.Z - bb.min.Z) <= snap]
+        for e in bottom:
+            exact = _exact_edge(name, e, tolerance)
+            for sheet in range(lo, hi):
+                out.setdefault(sheet, []).append(exact)
+    return out
+
+
+def _exact_edge(name: str, edge, tolerance: float) -> ExactEdge:
+    kind = edge.geom_type.name.lower()
+    pts = tuple(edge_points(edge, tolerance))
+    if kind == "circle":
+        c = edge.arc_center
+        return ExactEdge(name, "arc" if not edge.is_closed else "circle", pts, (c.X, c.Y), edge.radius)
+    return ExactEdge(name, kind, pts)
+
+
+def _where(shape, boundaries: list[float]) -> str:
+    """' in sheet N at (x, y)' for a shape's bounding-box centre, or '' for a null shape."""
+    try:
+        c = shape.bounding_box().center()
+    except Exception:  # a null shape has no box
+        return ""
+    sheet = _sheet_at(c.Z, boundaries)
+    return (f" in sheet {sheet}" if sheet is not None else "") + f" at {fmt_point(c.X, c.Y)}"
+
+
+def _boundary_index(z: float, boundaries: list[float], snap: float) -> int | None:
+    i = bisect.bisect_left(boundaries, z - snap)
+    if i < len(boundaries) and abs(boundaries[i] - z) <= snap:
+        return i
+    return None
+
+
+def _sheet_at(z: float, boundaries: list[float]) -> int | None:
+    if z < boundaries[0] or z > boundaries[-1]:
+        return None
+    return min(bisect.bisect_right(boundaries, z) - 1, len(boundaries) - 2)
+
+
+def join_footprints(footprints: list, tolerance: float):
+    """One body's footprints as one shape, closing cracks thinner than the chordal tolerance.
+
+    Two parts' arcs along a shared seam are discretised on different chords; a plain union
+    leaves a crack between them that would read as surplus reaching into the body.
+    """
+    if len(footprints) == 1:
+        return footprints[0]
+    grown = unary_union([fp.buffer(tolerance, join_style="mitre") for fp in footprints])
+    return clean(grown.buffer(-tolerance, join_style="mitre"))
+
+
+def sliver_owner(sliver, bodies: dict) -> str | None:
+    """The body a sliver of surplus thinner than the chordal tolerance belongs to, if only one touches it."""
+    touching = {b for b, geom in bodies.items() if sliver.boundary.intersection(geom).length > 0}
+    return touching.pop() if len(touching) == 1 else None
+
+
+def build_sheet_maps(sheets, parts, bodies, width: float, height: float, tolerance: float) -> list[SheetMap]:
+    """Each sheet's regions: every body's footprints joined (seams closed at the chordal
+    tolerance), and the rest of the work area as surplus."""
+    body_of = {p: b.name for b in bodies for p in b.parts}
+    area = box(0, 0, width, height)
+    maps = []
+    for sheet in sheets:
+        by_body: dict[str, list] = {}
+        edges = []
+        for part in parts:
+            fp = part.footprints.get(sheet.index)
+            if fp is not None:
+                by_body.setdefault(body_of[part.name], []).append(fp)
+                edges.extend(part.edges.get(sheet.index, []))
+        merged = {body: join_footprints(fps, tolerance).intersection(area) for body, fps in by_body.items()}
+        used = unary_union(list(merged.values())) if merged else None
+        rest = area.difference(used) if used is not None else area
+        surplus = []
+        for p in polygons(rest):
+            if p.buffer(-tolerance).is_empty:  # a seam where two outlines' chords disagree
+                owner = sliver_owner(p, merged)
+                if owner is not None:
+                    merged[owner] = merged[owner].union(p)
+                    continue
+            if p.area > TOUCH:
+                surplus.append(p)
+        regions = [Region(body, p) for body in sorted(merged) for p in polygons(merged[body])]
+        regions += [Region(None, p) for p in surplus]
+        maps.append(SheetMap(sheet.index, sheet.z, sheet.thickness, width, height, regions, edges))
+    return maps
+

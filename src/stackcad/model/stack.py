@@ -1,0 +1,478 @@
+"""The stack DSL: sheets, parts snapped to them, and the bodies they weld into.
+
+A ``Stack`` is the model a user writes with build123d::
+
+    stack = Stack(sheets=3, thickness=2.8, size=(200, 50))
+    blade = stack.extrude(outline, sheets=0, name="blade")
+    top = stack.extrude(outline, sheets=1, name="top_blade")
+    stack.loosen(blade, top)
+
+The work area spans x 0..width, y 0..height; sheet 0 lies on the table at z = 0.
+Parts that touch weld into one body (the paper's editor default); ``loosen`` and ``weld``
+change that. Part names, bodies and spans live here, never in ``Shape.label`` alone:
+build123d drops labels through booleans.
+"""
+
+from __future__ import annotations
+
+import warnings
+from functools import cached_property
+from typing import Iterable, Sequence
+
+from shapely.geometry import box
+
+from ..errors import (
+    BodyError,
+    OverlapError,
+    PartError,
+    SketchError,
+    StackDefinitionError,
+    fmt_point,
+)
+from ..process.constants import DEFAULT_PROCESS, Process
+from .bodies import touching, weld_groups
+from .geometry import TOUCH, polygons
+from .parts import (
+    Body,
+    Part,
+    PartRef,
+    Sheet,
+    SheetsLike,
+    StackWarning,
+    as_build123d,
+    colour_key,
+    coloured_solids,
+    place_of,
+    span,
+    span_of,
+)
+from .sheetmap import SheetMap, WeldRequest
+from .slicing import build_sheet_maps, slice_part
+
+
+class Stack:
+    """A stack of acrylic sheets and the parts built in it.
+
+    Args:
+        sheets: number of sheets. Defaults to the length of a ``thickness`` list, else 3.
+        thickness: one thickness for all sheets, or one per sheet (bottom first), in mm.
+            Defaults to 3.0.
+        size: work area (width, height) in mm; it spans (0, 0)..(width, height).
+            Defaults to (200, 50).
+        name: used for output file names. Defaults to "stack".
+        tolerance: chordal tolerance for discretising curves, mm. Defaults to 0.01.
+        snap: how far a horizontal face may sit from a sheet boundary, mm. Defaults to 1e-3.
+        process: process constants for warnings about limits. Defaults to PROCESS.md's.
+    """
+
+    def __init__(
+        self,
+        sheets: int | None = None,
+        thickness: float | Sequence[float] = 3.0,
+        size: tuple[float, float] = (200.0, 50.0),
+        *,
+        name: str = "stack",
+        tolerance: float = 0.01,
+        snap: float = 1e-3,
+        process: Process = DEFAULT_PROCESS,
+    ):
+        if sheets is None:
+            sheets = 3 if isinstance(thickness, (int, float)) else len(thickness)
+        if not isinstance(sheets, int) or isinstance(sheets, bool) or sheets < 1:
+            raise StackDefinitionError(f"sheets must be a whole number >= 1, got {sheets!r}: give at least one sheet")
+        if isinstance(thickness, (int, float)):
+            thicknesses = [float(thickness)] * sheets
+        else:
+            thicknesses = [float(t) for t in thickness]
+            if len(thicknesses) != sheets:
+                raise StackDefinitionError(
+                    f"{len(thicknesses)} thicknesses given for {sheets} sheets: give one per sheet, bottom first"
+                )
+        for i, t in enumerate(thicknesses):
+            if not t > 0:
+                raise StackDefinitionError(f"sheet {i} has thickness {t:g} mm: give every sheet a positive thickness")
+        width, height = (float(v) for v in size)
+        if not (width > 0 and height > 0):
+            raise StackDefinitionError(f"work area size must be positive, got {size!r}")
+        if tolerance <= 0:
+            raise StackDefinitionError(f"tolerance must be positive, got {tolerance}")
+        self.name = name
+        self.width, self.height = width, height
+        self.tolerance = tolerance
+        self.snap = snap
+        self.process = process
+        z = 0.0
+        self.sheets: list[Sheet] = []
+        for i, t in enumerate(thicknesses):
+            self.sheets.append(Sheet(i, z, t))
+            z += t
+        for s in self.sheets:
+            if s.thickness < process.min_sheet_thickness:
+                warnings.warn(
+                    f"sheet {s.index} is {s.thickness} mm thick: sheets under "
+                    f"{process.min_sheet_thickness} mm bend along welds (paper)",
+                    StackWarning,
+                    stacklevel=2,
+                )
+        if z > process.max_stack_height:
+            warnings.warn(
+                f"the stack is {z:.1f} mm tall: above {process.max_stack_height} mm welds bubble (paper); "
+                f"split the job into stages",
+                StackWarning,
+                stacklevel=2,
+            )
+        self._parts: dict[str, Part] = {}
+        self._by_id: dict[int, str] = {}
+        self._loose: set[frozenset[str]] = set()
+        self._welded: set[frozenset[str]] = set()
+        self._weld_specs: dict[frozenset[str], tuple[float | None, bool]] = {}
+        self._isolated: set[str] = set()  # loosen(a): a welds only by an explicit weld
+
+    # -- sheets -------------------------------------------------------------------
+    @property
+    def boundaries(self) -> list[float]:
+        """Heights of the sheet boundaries, z_0 = 0 .. top of the stack."""
+        return [s.z for s in self.sheets] + [self.sheets[-1].top]
+
+    @property
+    def thicknesses(self) -> list[float]:
+        return [s.thickness for s in self.sheets]
+
+    @property
+    def height_mm(self) -> float:
+        return self.boundaries[-1]
+
+    @property
+    def center(self) -> tuple[float, float]:
+        """Centre of the work area, handy for ``Pos(*stack.center)``."""
+        return (self.width / 2, self.height / 2)
+
+    # -- parts --------------------------------------------------------------------
+    def extrude(self, sketch, sheets: SheetsLike = 0, name: str | None = None):
+        """Extrude a horizontal build123d Sketch or Face onto sheets, snapped to their boundaries.
+
+        Args:
+            sketch: a planar, horizontal Sketch/Face (its height does not matter).
+            sheets: ``1`` is sheet 1 alone; ``(0, 2)`` is sheets 0 to 2 inclusive.
+            name: the part's name. Defaults to ``part<N>``.
+
+        Returns:
+            The build123d Part, labelled with its name.
+        """
+        import build123d as bd
+
+        name = name or self._free_name()
+        self._check_name(name)
+        faces = list(getattr(sketch, "faces", lambda: [])())
+        if not faces:
+            raise SketchError(f"part '{name}': stack.extrude needs a Sketch or Face, got {type(sketch).__name__}")
+        c = faces[0].center()
+        lo, hi = self._sheet_range(sheets, name, where=fmt_point(c.X, c.Y))
+        on = f"on {span_of(lo, hi)}"
+        z0 = None
+        for f in faces:
+            c = f.center()
+            if f.geom_type.name != "PLANE":
+                raise SketchError(
+                    f"part '{name}' {on}: the sketch is not planar at {fmt_point(c.X, c.Y)}: draw it on Plane.XY"
+                )
+            if abs(abs(f.normal_at().Z) - 1) > 1e-6:
+                raise SketchError(
+                    f"part '{name}' {on}: the sketch is not horizontal at {fmt_point(c.X, c.Y)}: "
+                    f"draw it on Plane.XY (or a plane parallel to it)"
+                )
+            bb = f.bounding_box()
+            if bb.max.Z - bb.min.Z > 1e-6 or (z0 is not None and abs(bb.min.Z - z0) > 1e-6):
+                raise SketchError(
+                    f"part '{name}' {on}: the sketch's faces lie at different heights at {fmt_point(c.X, c.Y)}: "
+                    f"keep them in one plane"
+                )
+            z0 = bb.min.Z
+        bottom, top = self.sheets[lo].z, self.sheets[hi].top
+        moved = [f.moved(bd.Location((0, 0, bottom - z0))) for f in faces]
+        solid = bd.extrude(bd.Sketch(moved) if len(moved) > 1 else moved[0], amount=top - bottom, dir=(0, 0, 1))
+        return self._register(solid, name)
+
+    def add(self, shape, name: str | None = None, *, bodies_by: str | None = None):
+        """Add a prismatic build123d (or CadQuery) shape already placed on sheet boundaries.
+
+        Args:
+            shape: a build123d Part/Solid/Compound, or anything whose ``.wrapped`` is an OCP
+                ``TopoDS_Shape`` (CadQuery shapes; a Workplane's solids).
+            name: the part's name; a compound's children get ``name.0``, ``name.1``...
+                when added with ``bodies_by``. Defaults to ``part<N>``.
+            bodies_by: ``"color"`` adds each child solid as its own part; children of the
+                same colour weld into one body, different colours stay loose (the paper's rule).
+                A solid takes the ``color`` of its nearest coloured ancestor in the
+                compound's ``children`` tree.
+
+        Returns:
+            The build123d shape (or the list of child shapes with ``bodies_by``).
+        """
+        if bodies_by is not None and bodies_by != "color":
+            raise BodyError(f"bodies_by must be 'color', got {bodies_by!r}")
+        shape = as_build123d(shape, name)
+        if bodies_by is None:
+            return self._register(shape, name)
+        base = name or self._free_name()
+        # every child is checked before any is registered: a failed add leaves the stack unchanged
+        pending: list[Part] = []
+        colours: dict[str, tuple | None] = {}
+        for i, (child, colour) in enumerate(coloured_solids(shape, base)):
+            part = self._prepare(child, f"{base}.{i}", pending)
+            pending.append(part)
+            colours[part.name] = colour_key(colour)
+        if len(colours) > 1 and all(c is None for c in colours.values()):
+            warnings.warn(
+                f"part '{base}': none of its {len(colours)} solids has a colour, so all weld into one body; "
+                f"Compound([...]) and '+' drop colours: build it with Compound(children=[...]) of coloured shapes",
+                StackWarning,
+                stacklevel=2,
+            )
+        for part in pending:
+            self._commit(part)
+        names = list(colours)
+        for i, a in enumerate(names):
+            for b in names[i + 1 :]:
+                (self._welded if colours[a] == colours[b] else self._loose).add(frozenset((a, b)))
+        self._invalidate()
+        return [p.shape for p in pending]
+
+    def _register(self, shape, name: str | None):
+        part = self._prepare(shape, name or self._free_name(), [])
+        self._commit(part)
+        return shape
+
+    def _prepare(self, shape, name: str, pending: list[Part]) -> Part:
+        """Slice and check a part against the stack (and ``pending`` parts) without registering it."""
+        self._check_name(name, pending)
+        sl = slice_part(name, shape, self.boundaries, self.tolerance, self.snap)
+        part = Part(name, shape, sl.lo, sl.hi, sl.footprints, sl.edges)
+        self._check_inside(part)
+        self._check_overlaps(part, pending)
+        return part
+
+    def _commit(self, part: Part) -> None:
+        try:
+            part.shape.label = part.name
+        except AttributeError:
+            pass
+        self._parts[part.name] = part
+        self._by_id[id(part.shape)] = part.name
+        self._invalidate()
+
+    def _free_name(self) -> str:
+        i = len(self._parts) + 1
+        while f"part{i}" in self._parts:
+            i += 1
+        return f"part{i}"
+
+    def _check_name(self, name: str, pending: Iterable[Part] = ()) -> None:
+        other = self._parts.get(name) or next((p for p in pending if p.name == name), None)
+        if other is not None:
+            fp = other.footprints[other.lo]
+            p = place_of(fp)
+            raise PartError(
+                f"the name '{name}' is used twice: a part of that name is already on {span(other)} at "
+                f"{fmt_point(p.x, p.y)}: give each part its own name"
+            )
+
+    def _check_inside(self, part: Part) -> None:
+        area = box(0, 0, self.width, self.height).buffer(self.snap)
+        for sheet, fp in part.footprints.items():
+            outside = fp.difference(area)
+            if outside.area > TOUCH:
+                p = place_of(outside)
+                raise PartError(
+                    f"part '{part.name}' lies outside the {self.width:g} x {self.height:g} mm work area in "
+                    f"sheet {sheet} at {fmt_point(p.x, p.y)}: move it inside (0, 0)..({self.width:g}, {self.height:g})"
+                )
+
+    def _check_overlaps(self, part: Part, pending: Iterable[Part] = ()) -> None:
+        for other in [*self._parts.values(), *pending]:
+            for sheet in set(part.footprints) & set(other.footprints):
+                shared = part.footprints[sheet].intersection(other.footprints[sheet])
+                if shared.area > TOUCH:
+                    p = place_of(shared)
+                    raise OverlapError(
+                        f"parts '{other.name}' and '{part.name}' overlap in sheet {sheet} at "
+                        f"{fmt_point(p.x, p.y)} ({shared.area:.2f} mm^2): make them disjoint "
+                        f"(subtract one from the other) or put them on different sheets"
+                    )
+
+    @property
+    def parts(self) -> list[Part]:
+        return list(self._parts.values())
+
+    def part(self, ref: PartRef) -> Part:
+        """The Part record for a name, a Part, or the shape ``extrude``/``add`` returned."""
+        if isinstance(ref, Part):
+            return ref
+        if isinstance(ref, str):
+            if ref not in self._parts:
+                raise BodyError(f"no part named '{ref}' (parts: {', '.join(self._parts) or 'none'})")
+            return self._parts[ref]
+        name = self._by_id.get(id(ref))
+        if name is None:
+            raise BodyError(f"{type(ref).__name__} object is not a part of this stack: add it first")
+        return self._parts[name]
+
+    # -- bodies -------------------------------------------------------------------
+    def loosen(self, *parts: PartRef) -> None:
+        """Disconnect the given parts from each other (the paper's loosen tool).
+
+        ``loosen(a, b, c)`` disconnects every pair among them; ``loosen(a)`` alone
+        disconnects ``a`` from every part it touches, including parts added later, and
+        drops earlier welds of ``a``; a later ``weld(a, ...)`` still welds it.
+        """
+        if len(parts) == 1:
+            name = self.part(parts[0]).name
+            self._isolated.add(name)
+            pairs = [p for p in self._welded if name in p]
+        else:
+            names = self._names(parts, "loosen")
+            pairs = [frozenset((a, b)) for i, a in enumerate(names) for b in names[i + 1 :]]
+        for pair in pairs:
+            self._welded.discard(pair)
+            self._loose.add(pair)
+        self._invalidate()
+
+    def weld(self, *parts: PartRef, strength: float | None = None, spiral: bool = False) -> None:
+        """Weld the given parts into one body, whether or not they touch directly.
+
+        Args:
+            strength: the least shear strength (N) the weld between each pair of these
+                parts must have where one lies on the other; where the welds along their
+                outlines are too short, the compiler adds an interior spiral weld (the
+                paper's 1470 kPa over a 1 mm wide path: about 1.5 N per mm). Defaults to None.
+            spiral: always weld a spiral inside their overlap, the paper's extra-strong
+                axle weld. Defaults to False.
+        """
+        names = self._names(parts, "weld")
+        if strength is not None and not strength > 0:
+            raise BodyError(f"stack.weld: strength must be a positive force in N, got {strength!r}")
+        for i, a in enumerate(names):
+            for b in names[i + 1 :]:
+                pair = frozenset((a, b))
+                self._loose.discard(pair)
+                self._welded.add(pair)
+                if strength is not None or spiral:
+                    self._weld_specs[pair] = (strength, spiral)
+        self._invalidate()
+
+    def weld_requests(self, process: Process | None = None) -> list[WeldRequest]:
+        """The welds asked for with ``weld(..., strength=, spiral=)``, per interface where the parts overlap."""
+        process = process or self.process
+        n_per_mm = process.weld_strength_kpa * process.joint_width * 1e-3
+        body_of = {p: b.name for b in self.bodies for p in b.parts}
+        out = []
+        for pair, (strength, spiral) in sorted(self._weld_specs.items(), key=lambda kv: sorted(kv[0])):
+            a, b = (self._parts[n] for n in sorted(pair))
+            for lower, upper in ((a, b), (b, a)):
+                for sheet, fp in lower.footprints.items():
+                    above = upper.footprints.get(sheet + 1)
+                    if above is None:
+                        continue
+                    for region in polygons(fp.intersection(above)):
+                        if region.area > TOUCH:
+                            length = strength / n_per_mm if strength else 0.0
+                            out.append(
+                                WeldRequest(body_of[a.name], sheet, region, length, spiral, (lower.name, upper.name))
+                            )
+        return out
+
+    def _names(self, parts: Iterable[PartRef], verb: str) -> list[str]:
+        names = [self.part(p).name for p in parts]
+        if len(names) < 2:
+            raise BodyError(f"stack.{verb} needs at least two parts, got {len(names)}")
+        return names
+
+    def touching(self) -> list[tuple[str, str]]:
+        """Pairs of parts that touch: area across adjacent sheets, or a shared edge in one sheet."""
+        return touching(self.parts)
+
+    @cached_property
+    def bodies(self) -> list[Body]:
+        """Weld groups: touching parts unless loosened, plus forced welds. Named after their first part."""
+        links = [p for p in self.touching() if frozenset(p) not in self._loose and not self._isolated.intersection(p)]
+        links += [tuple(p) for p in self._welded]
+        return weld_groups(list(self._parts), links)
+
+    def body_of(self, ref: PartRef) -> Body:
+        name = self.part(ref).name
+        return next(b for b in self.bodies if name in b.parts)
+
+    # -- sheet maps ---------------------------------------------------------------
+    def sheet_map(self, index: int) -> SheetMap:
+        """The regions of sheet ``index``: each body's material, and surplus (the rest)."""
+        if not 0 <= index < len(self.sheets):
+            raise StackDefinitionError(f"sheet {index} does not exist: the stack has sheets 0..{len(self.sheets) - 1}")
+        return self._sheet_maps[index]
+
+    def sheet_maps(self) -> list[SheetMap]:
+        return list(self._sheet_maps)
+
+    @cached_property
+    def _sheet_maps(self) -> list[SheetMap]:
+        if not self._parts:
+            raise StackDefinitionError(
+                f"stack '{self.name}' has no parts: add some with stack.extrude(...) or stack.add(...)"
+            )
+        return build_sheet_maps(self.sheets, self.parts, self.bodies, self.width, self.height, self.tolerance)
+
+    def _invalidate(self) -> None:
+        self.__dict__.pop("bodies", None)
+        self.__dict__.pop("_sheet_maps", None)
+
+    def _sheet_range(self, sheets: SheetsLike, name: str, where: str = "") -> tuple[int, int]:
+        at = f" at {where}" if where else ""
+        n = len(self.sheets)
+        if isinstance(sheets, int) and not isinstance(sheets, bool):
+            lo = hi = sheets
+        else:
+            try:
+                lo, hi = (int(s) for s in sheets)
+            except (TypeError, ValueError):
+                raise PartError(
+                    f"part '{name}'{at}: sheets must be a sheet index or a (first, last) pair, got {sheets!r}: "
+                    f"give e.g. sheets=0 or sheets=(0, {n - 1})"
+                ) from None
+        if not (0 <= lo <= hi < n):
+            raise PartError(
+                f"part '{name}'{at}: sheets={sheets!r} is not in this stack, which has sheets 0..{n - 1}: "
+                f"choose sheets between 0 and {n - 1}, first <= last"
+            )
+        return lo, hi
+
+    # -- compile and display -----------------------------------------------------
+    def compile(self, material: str | None = None, machine: str | None = None, stages: str = "auto", **options):
+        """Plan the laser job for this stack; see ``stackcad.job.compile.compile_stack``."""
+        # a facade: the one import from the model up the flow, lazy (the planner is heavy)
+        from ..job.compile import compile_stack
+
+        return compile_stack(self, material=material, machine=machine, stages=stages, **options)
+
+    def summary(self) -> str:
+        lines = [
+            f"stack '{self.name}': {len(self.sheets)} sheets "
+            f"({', '.join(f'{t:g}' for t in self.thicknesses)} mm), work area {self.width:g} x {self.height:g} mm"
+        ]
+        lines.append(f"parts ({len(self._parts)}): " + ", ".join(f"{p.name} [{span(p)}]" for p in self.parts))
+        for b in self.bodies:
+            lines.append(f"body '{b.name}': {', '.join(b.parts)}")
+        for m in self.sheet_maps():
+            counts = {lab: sum(1 for r in m.regions if r.label == lab) for lab in m.labels}
+            desc = ", ".join(f"{'surplus' if k is None else k} x{v}" for k, v in counts.items())
+            lines.append(f"sheet {m.index}: {len(m.regions)} regions ({desc})")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return f"Stack(sheets={len(self.sheets)}, thickness={self.thicknesses}, size=({self.width:g}, {self.height:g}), parts={len(self._parts)})"
+
+    def _repr_svg_(self) -> str | None:
+        """Jupyter shows a stack as its picture: assembled and exploded, sheet by sheet."""
+        from ..preview import repr_svg
+
+        return repr_svg(self)
+
+

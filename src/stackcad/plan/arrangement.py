@@ -1,0 +1,268 @@
+"""The arrangement of a stage: every boundary between labels, noded into segments, with the labels on each side in every sheet."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+import shapely.prepared
+from shapely import STRtree
+from shapely.geometry import LineString, Point, Polygon
+from shapely.ops import unary_union
+
+from ..model.geometry import GRID
+from ..model.sheetmap import OUTSIDE
+from .paths import is_ring, node_key
+
+
+class _Void:
+    """Label of material removed between stages."""
+
+    def __repr__(self) -> str:
+        return "VOID"
+
+
+VOID = _Void()
+
+
+SAMPLE = 1e-3
+"""Distance (mm) either side of a segment at which its labels are read."""
+
+
+NEAR = 0.1
+"""Reach (mm) of a fusion's melt strip beside its path, as the planner counts it."""
+
+MIN_WELD_AREA = 0.5
+"""Overlaps smaller than this (mm^2) are not welded."""
+
+
+@dataclass
+class Segment:
+    """A piece of the stage's arrangement with uniform labels along it."""
+
+    line: LineString
+    left: tuple  # label per sheet (index = sheet), left of the line's direction
+    right: tuple
+    weld_at: int | None = None  # upper sheet of an interior weld laid along it
+    near_left: tuple = ()  # per sheet: every label within a fusion's reach on the left
+    near_right: tuple = ()
+    shifted_left: tuple = ()  # near_left, reaching half a kerf across the line (see fusion_sets)
+    # decisions
+    kind: str = "cut"
+    k: int = 0
+
+    @property
+    def required(self) -> list[int]:
+        return [i for i, (a, b) in enumerate(zip(self.left, self.right)) if a != b and a is not VOID and b is not VOID]
+
+    def side(self, name: str) -> tuple:
+        return self.left if name == "left" else self.right
+
+    def near(self, name: str) -> tuple:
+        return self.near_left if name == "left" else self.near_right
+
+
+def side_strips(lines: list[LineString], width: float, shifts=None, junctions: set = frozenset(), reach: float = 0.0):
+    """The bands a fusion on each side of each line can touch.
+
+    Left: from ``shift`` right of the line to ``width`` left of it; right: from the line to
+    ``width + shift`` right of it. ``shift`` is how far the laid path moves right of the
+    design line (kerf compensation): its left melt strip then lies on the design's right.
+    An end at a junction also reaches ``reach`` all round, on both sides: there the laid
+    path turns back to the junction and its melt touches every cell meeting there. Closed
+    lines are banded as polygons (GEOS's single-sided buffer does not tell their sides apart).
+    """
+    left, right = [], []
+    for i, line in enumerate(lines):
+        shift = shifts[i] if shifts is not None else 0.0
+        if is_ring(line):
+            poly = Polygon(line.coords)
+            inside = lambda d: poly.difference(poly.buffer(-d)) if d > 0 else Polygon()  # noqa: E731
+            outside = lambda d: poly.buffer(d).difference(poly) if d > 0 else Polygon()  # noqa: E731
+            if shapely.is_ccw(line):  # left is inside
+                lb, rb = shapely.union(inside(width), outside(shift)), outside(width + shift)
+            else:
+                lb, rb = shapely.union(outside(width), inside(shift)), inside(width + shift)
+        else:
+            side = lambda d: line.buffer(d, single_sided=True, cap_style="flat") if d else Polygon()  # noqa: E731
+            lb, rb = shapely.union(side(width), side(-shift)), side(-(width + shift))
+            ends = [Point(c).buffer(reach) for c in (line.coords[0], line.coords[-1]) if node_key(c) in junctions]
+            if ends:
+                caps = shapely.union_all(ends)
+                lb, rb = shapely.union(lb, caps), shapely.union(rb, caps)
+        left.append(lb)
+        right.append(rb)
+    return np.array(left, dtype=object), np.array(right, dtype=object)
+
+
+def samples(line: LineString) -> tuple[Point, Point, Point]:
+    """The middle of a segment's longest edge, and points just left and right of it.
+
+    The longest edge keeps the samples away from vertices, where left and right of a
+    corner would read the wrong cells.
+    """
+    coords = list(line.coords)
+    (x0, y0), (x1, y1) = max(zip(coords, coords[1:]), key=lambda e: math.dist(*e))
+    seg = math.dist((x0, y0), (x1, y1))
+    mx, my = (x0 + x1) / 2, (y0 + y1) / 2
+    if seg == 0:
+        return Point(mx, my), Point(mx, my), Point(mx, my)
+    nx, ny = -(y1 - y0) / seg, (x1 - x0) / seg
+    d = min(SAMPLE, seg / 4)
+    return Point(mx, my), Point(mx + d * nx, my + d * ny), Point(mx - d * nx, my - d * ny)
+
+
+def oriented(s: Segment) -> Segment:
+    """Orient a segment so that, in its lowest required sheet, the body is on the left.
+
+    Between two bodies the alphabetically first is on the left; this makes the side of
+    kerf compensation and the grouping key independent of how shapely noded the line.
+    """
+    req = s.required
+    k = min(req) if req else (s.weld_at or 0)
+    a, b = s.left[k], s.right[k]
+    flip = (a is None and b is not None) or (a is not None and b is not None and a is not VOID and b is not VOID and str(b) < str(a))
+    if flip:
+        return Segment(LineString(list(s.line.coords)[::-1]), s.right, s.left, s.weld_at)
+    return s
+
+
+class Arrangement:
+    """The labels of a stage: sheets ``first_new .. top`` are new, lower sheets were cut before."""
+
+    def __init__(self, maps, process, stage, first_new):
+        self.maps = maps
+        self.process = process
+        self.top = stage.top
+        self.first_new = first_new
+        self.sheets = list(range(0, self.top + 1))
+        self._void = self._removed_surplus()
+        self._trees = [STRtree([r.polygon for r in m.regions]) for m in maps[: self.top + 1]]
+
+    # -- labels -------------------------------------------------------------------
+    def _removed_surplus(self) -> list:
+        """Per old sheet: the surplus a user takes out between stages (no body above it)."""
+        out = []
+        for j in range(self.first_new):
+            above = unary_union([maps_geom for i in range(j + 1, self.first_new) for maps_geom in self._bodies(i)])
+            surplus = self.maps[j].geometry(None)
+            out.append(surplus.difference(above) if not above.is_empty else surplus)
+        return out
+
+    def _bodies(self, i: int):
+        return [r.polygon for r in self.maps[i].regions if r.label is not None]
+
+    def label(self, sheet: int, p: Point):
+        lab = self.maps[sheet].label_at(p.x, p.y)
+        if lab is OUTSIDE:
+            return VOID
+        if lab is None and sheet < self.first_new and self._void[sheet].covers(p):
+            return VOID
+        return lab
+
+    # -- the arrangement ----------------------------------------------------------
+    def segments(self, weld_lines: list[tuple[LineString, int]]) -> list[Segment]:
+        lines = []
+        for i in range(self.first_new, self.top + 1):
+            for b in self.maps[i].boundaries():
+                lines.extend(b.geometry.geoms)
+        lines += [ln for ln, _ in weld_lines]
+        if not lines:
+            return []
+        noded = shapely.set_precision(unary_union([shapely.set_precision(ln, GRID) for ln in lines]), GRID)
+        pieces = [g for g in getattr(noded, "geoms", [noded]) if g.length > 1e-9]
+        weld_tree = STRtree([ln for ln, _ in weld_lines]) if weld_lines else None
+        segments = []
+        for piece in pieces:
+            mid, lp, rp = samples(piece)
+            left = tuple(self.label(i, lp) for i in self.sheets)
+            right = tuple(self.label(i, rp) for i in self.sheets)
+            weld_at = None
+            if weld_tree is not None:
+                for j in weld_tree.query(mid, predicate="dwithin", distance=1e-4):
+                    weld_at = weld_lines[int(j)][1]
+            seg = Segment(piece, left, right, weld_at)
+            if not seg.required and weld_at is None:
+                continue  # a boundary of an old sheet only, or between surplus and void
+            segments.append(oriented(seg))
+        self._near(segments)
+        return segments
+
+    def _near(self, segments: list[Segment]) -> None:
+        """Every label a fusion on each side of each segment can reach, per sheet.
+
+        One sample in the middle would miss a region that only comes near the segment
+        (a circle tangent to it, a corner at its end), and a weld fuses whatever its melt
+        strip touches.
+        """
+        if segments:
+            junctions = junctions_of(segments)
+            half = self.process.kerf / 2
+            lines = [s.line for s in segments]
+            for seg, left, right in zip(segments, *self.near(lines, None, junctions)):
+                seg.near_left, seg.near_right = left, right
+            moved = [i for i, s in enumerate(segments) if self._offset_expected(s)]
+            if moved:
+                shifted, _ = self.near([lines[i] for i in moved], [half] * len(moved), junctions)
+                for i, left in zip(moved, shifted):
+                    segments[i].shifted_left = left
+
+    def _offset_expected(self, s: Segment) -> bool:
+        """Will the laid path move right of this segment (body left, surplus right at its depth)?"""
+        req = [i for i in s.required if i >= self.first_new]
+        if not req:
+            return False
+        k = min(req)
+        return s.right[k] is None and s.left[k] is not None and s.left[k] is not VOID
+
+    def near(self, lines: list[LineString], shifts=None, junctions: set = frozenset()) -> tuple[list[tuple], list[tuple]]:
+        """Per line, left and right: a tuple (one per sheet) of the labels within a fusion's reach."""
+        sides = []
+        for geoms in side_strips(lines, NEAR, shifts, junctions, reach=NEAR + self.process.kerf / 2):
+            found = [[set() for _ in self.sheets] for _ in lines]
+            # sheets cut in an earlier stage carry half a kerf of surplus on each part,
+            # which stayed with the part when the surplus around it was taken out
+            widened = shapely.buffer(geoms, self.process.kerf / 2) if self.first_new else geoms
+            for sheet in self.sheets:
+                regions = self.maps[sheet].regions
+                probe = widened if sheet < self.first_new else geoms
+                idx, reg = self._trees[sheet].query(probe, predicate="intersects")
+                if len(idx) == 0:
+                    continue
+                areas = shapely.area(shapely.intersection(probe[idx], [regions[j].polygon for j in reg]))
+                for i, j, area in zip(idx, reg, areas):
+                    if area > NEAR * 1e-3:
+                        found[i][sheet].add(regions[j].label)
+            sides.append([self._as_present(f, g) for f, g in zip(found, geoms)])
+        return sides[0], sides[1]
+
+    def _as_present(self, sets: list[set], strip) -> tuple:
+        """Label sets per sheet, with surplus of old sheets that was taken out read as void."""
+        p = strip.representative_point() if not strip.is_empty else None
+        res = []
+        for sheet, labs in enumerate(sets):
+            if sheet < self.first_new and labs <= {None} and p is not None:
+                labs = {self.label(sheet, p)}
+            res.append(frozenset(labs) if labs else frozenset({None}))
+        return tuple(res)
+
+
+def segments_of(path: LineString, segments: list[Segment], trees: dict, key) -> list[Segment]:
+    """The segments a merged path was made of."""
+    if key not in trees:
+        trees[key] = STRtree([m.line for m in segments])
+    zone = shapely.prepared.prep(path.buffer(1e-6))
+    return [segments[int(i)] for i in trees[key].query(path) if zone.covers(segments[int(i)].line)]
+
+
+def junctions_of(segments: list[Segment]) -> set[tuple[float, float]]:
+    """Arrangement vertices where three or more segment ends meet, or open ends: junctions."""
+    count: dict[tuple[float, float], int] = {}
+    for s in segments:
+        for c in (s.line.coords[0], s.line.coords[-1]):
+            count[node_key(c)] = count.get(node_key(c), 0) + 1
+    return {k for k, v in count.items() if v != 2}
+
+

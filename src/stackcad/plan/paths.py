@@ -1,0 +1,193 @@
+"""Path geometry for ops: merging segments into paths, kerf offsets, release offsets, interior weld paths, spirals, intervals along a path."""
+
+from __future__ import annotations
+
+import math
+from typing import Iterable
+
+import shapely
+import shapely.prepared
+from shapely.geometry import LineString, Point, Polygon
+from shapely.ops import linemerge, polylabel, substring
+
+from ..model.geometry import polygons
+from ..process.constants import Process
+from ..process.ops import Op
+
+
+def merge_paths(lines: list[LineString], nodes: set) -> list[LineString]:
+    """Join segments head to tail into paths, but never through a junction of the arrangement.
+
+    A path ends at every junction, so its kerf offset can reconnect there (``offset_path``).
+    """
+    merged = linemerge(lines, directed=True)
+    out = []
+    for line in getattr(merged, "geoms", [merged]):
+        coords = list(line.coords)
+        cuts = [i for i, c in enumerate(coords[1:-1], 1) if (round(c[0], 6), round(c[1], 6)) in nodes]
+        if is_ring(line) and cuts:
+            coords = coords[cuts[0] :] + coords[1 : cuts[0] + 1]  # start the ring at a junction
+            cuts = [i for i, c in enumerate(coords[1:-1], 1) if (round(c[0], 6), round(c[1], 6)) in nodes]
+        start = 0
+        for i in cuts + [len(coords) - 1]:
+            out.append(LineString(coords[start : i + 1]))
+            start = i
+    return out
+
+
+
+
+def node_key(c) -> tuple[float, float]:
+    return (round(c[0], 6), round(c[1], 6))
+
+
+
+
+def is_ring(line: LineString) -> bool:
+    c = line.coords
+    return len(c) > 3 and abs(c[0][0] - c[-1][0]) < 1e-9 and abs(c[0][1] - c[-1][1]) < 1e-9
+
+
+def offset_path(path: LineString, d: float, nodes: set) -> LineString:
+    """``path`` moved ``d`` to its left (negative: right).
+
+    A closed path that passes no junction is offset as a ring. Any other path meets other
+    paths at its ends, offset differently or not at all; joining its ends back to their
+    original points keeps the cut linework closed, so no piece leaks through.
+    """
+    start, end = path.coords[0], path.coords[-1]
+    if is_ring(path) and (round(start[0], 6), round(start[1], 6)) not in nodes:
+        poly = Polygon(path.coords)
+        ccw = poly.exterior.is_ccw
+        grown = polygons(poly.buffer(-d if ccw else d, join_style="round", quad_segs=4))
+        if not grown or grown[0].area < 0.5 * poly.area:
+            return path  # a hole narrower than the kerf: cut on the line, the kerf clears it
+        ring = grown[0].exterior
+        line = LineString(ring.coords)
+        if shapely.is_ccw(line) != ccw:  # keep the direction of travel, so sides keep their meaning
+            line = LineString(list(line.coords)[::-1])
+        return rotate_to(line, path.coords[0])
+    moved = path.offset_curve(d, join_style="round", quad_segs=4)
+    parts = list(getattr(moved, "geoms", [moved]))
+    parts = [p for p in parts if not p.is_empty]
+    if not parts:
+        return path
+    moved = max(parts, key=lambda p: p.length)
+    coords = list(moved.coords)
+    # keep the original direction (GEOS keeps it for offset_curve in shapely 2)
+    if Point(coords[0]).distance(Point(start)) > Point(coords[-1]).distance(Point(start)):
+        coords.reverse()
+    # every open path ends where another path goes on (a junction, or a change of
+    # setting): both run back to the shared end point, so the kerf-offset linework stays closed
+    return LineString([tuple(start)] + coords + [tuple(end)])
+
+
+def release_path(op: Op, d: float) -> LineString | None:
+    """A release path: the parent's laid path moved ``d`` to its left."""
+    line = LineString(list(op.points) + ([op.points[0]] if op.closed else []))
+    if op.closed:
+        return offset_path(line, d, set())
+    moved = line.offset_curve(d, join_style="mitre", mitre_limit=4.0)
+    parts = [p for p in getattr(moved, "geoms", [moved]) if not p.is_empty]
+    if not parts:
+        return None
+    out = max(parts, key=lambda p: p.length)
+    if Point(out.coords[0]).distance(Point(line.coords[0])) > Point(out.coords[-1]).distance(Point(line.coords[0])):
+        out = LineString(list(out.coords)[::-1])
+    return out
+
+
+def rotate_to(ring_line: LineString, start) -> LineString:
+    coords = list(ring_line.coords)[:-1]
+    i = min(range(len(coords)), key=lambda j: (coords[j][0] - start[0]) ** 2 + (coords[j][1] - start[1]) ** 2)
+    coords = coords[i:] + coords[:i]
+    return LineString(coords + [coords[0]])
+
+
+def enclosed_area(path: LineString) -> float:
+    if is_ring(path):
+        return Polygon(path.coords).area
+    return path.convex_hull.area
+
+
+def parent_note(kind: str, k: int) -> str:
+    return f"{kind} from sheet {k} up" if kind == "cut" else f"weld sheet {k} to sheet {k - 1}"
+
+
+def weld_path(overlap: Polygon, process: Process) -> LineString | None:
+    """An open inset contour inside an overlap: welds it without cutting a piece out."""
+    for margin in (1.0, 0.5, 0.25, process.kerf):
+        inner = overlap.buffer(-margin)
+        polys = polygons(inner)
+        if polys:
+            ring = list(polys[0].exterior.coords)[:-1]
+            line = LineString(ring + [ring[0]])
+            gap = min(max(2 * process.kerf, 0.05 * line.length), 2.0)
+            return substring(line, 0.0, line.length - gap)
+    return None
+
+
+def interval(path: LineString, line: LineString) -> tuple[float, float]:
+    """Where ``line`` (a piece of the design linework) lies along the laid ``path``, as distances.
+
+    On a closed path the interval may run past the end (b > length): it wraps.
+    """
+    L = path.length
+    a = path.project(Point(line.coords[0]))
+    b = path.project(Point(line.coords[-1]))
+    if not is_ring(path):
+        return (min(a, b), max(a, b))
+    if is_ring(line) or abs(line.length - L) < 1e-3 * max(L, 1.0) and abs(a - b) < 1e-6:
+        return (0.0, L)
+    m = path.project(line.interpolate(0.5, normalized=True))
+    lo, hi = min(a, b), max(a, b)
+    return (lo, hi) if lo <= m <= hi else (hi, lo + L)
+
+
+MIN_PITCH = 1.0
+"""Closest spacing (mm) of a spiral weld's turns: their melt zones stay apart."""
+
+
+def spiral_path(region: Polygon, length: float, process: Process) -> LineString | None:
+    """An open Archimedean spiral inside ``region``, at least ``length`` mm long if it fits.
+
+    Open, so it welds without cutting a piece out; from the region's innermost point out
+    to a margin from its edge. ``length`` 0 asks for the densest spiral (the paper's axle).
+    """
+    centre = polylabel(region, tolerance=0.05)
+    margin = max(0.5, 2 * process.kerf)
+    radius = region.boundary.distance(centre) - margin
+    pitch = max(MIN_PITCH, 5 * process.kerf)
+    if length > 0:
+        pitch = max(pitch, min(radius, math.pi * radius**2 / length))
+    if radius < pitch:
+        return None
+    theta0, theta1 = math.pi, 2 * math.pi * radius / pitch
+    steps = max(16, int((theta1 - theta0) / 0.1))
+    pts = []
+    for i in range(steps + 1):
+        t = theta0 + (theta1 - theta0) * i / steps
+        r = pitch * t / (2 * math.pi)
+        pts.append((centre.x + r * math.cos(t), centre.y + r * math.sin(t)))
+    return LineString(pts)
+
+
+def merge_intervals(intervals: Iterable[tuple[float, float]]) -> list[tuple[float, float]]:
+    out: list[list[float]] = []
+    for a, b in sorted(intervals):
+        if out and a <= out[-1][1] + 1e-6:
+            out[-1][1] = max(out[-1][1], b)
+        else:
+            out.append([a, b])
+    return [(a, b) for a, b in out]
+
+
+def sub_path(path: LineString, a: float, b: float) -> LineString | None:
+    L = path.length
+    if b <= L + 1e-9:
+        return substring(path, a, min(b, L))
+    first = list(substring(path, a, L).coords)
+    second = list(substring(path, 0.0, b - L).coords)
+    return LineString(first + second[1:])
+
+

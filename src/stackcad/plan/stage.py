@@ -1,0 +1,331 @@
+"""One stage's plan: which op lays each segment (cut or weld, depth), the welds the design's overlaps need, releases for unwanted fusions, heals for unwanted severs."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from shapely import STRtree
+from shapely.geometry import LineString, Polygon
+
+from ..errors import fmt_point
+from ..model.geometry import polygons
+from ..model.sheetmap import SheetMap, WeldRequest
+from ..process.constants import Process
+from ..process.ops import Op, Stage
+from .arrangement import (
+    MIN_WELD_AREA,
+    NEAR,
+    VOID,
+    Arrangement,
+    Segment,
+    junctions_of,
+    samples,
+    segments_of,
+)
+from .paths import (
+    enclosed_area,
+    interval,
+    is_ring,
+    merge_intervals,
+    merge_paths,
+    offset_path,
+    parent_note,
+    release_path,
+    spiral_path,
+    sub_path,
+    weld_path,
+)
+
+
+@dataclass
+class Hint:
+    """Why the current stages do not work: a sheet that must be the top of a stage."""
+
+    sheet: int
+    reason: str
+
+
+@dataclass
+class StagePlan:
+    ops: list[Op]
+    hints: list[Hint] = field(default_factory=list)
+
+
+class StagePlanner:
+    """Plans one stage: the sheets ``first_new .. top`` are new; lower sheets were cut before."""
+
+    def __init__(self, maps: list[SheetMap], process: Process, stage: Stage, first_new: int, next_id: int, requests=()):
+        self.maps = maps
+        self.requests = [r for r in requests if first_new <= r.interface + 1 <= stage.top]
+        self.process = process
+        self.stage = stage
+        self.top = stage.top
+        self.first_new = first_new
+        self.next_id = next_id
+        self.arrangement = Arrangement(maps, process, stage, first_new)
+
+    # -- decisions ----------------------------------------------------------------
+    def decide(self, segments: list[Segment], convert: set[int]) -> None:
+        for idx, s in enumerate(segments):
+            req = [i for i in s.required if i >= self.first_new]
+            k = min(req) if req else None
+            if s.weld_at is not None and (k is None or s.weld_at <= k):
+                s.kind, s.k = "weld", s.weld_at
+            elif idx in convert and k is not None and k >= 1:
+                s.kind, s.k = "weld", k
+            else:
+                s.kind, s.k = "cut", (k if k is not None else self.top)
+
+    def fused(self, s: Segment) -> range:
+        return range(s.k - 1 if s.kind == "weld" else s.k, self.top)
+
+    def fusion_sets(self, s: Segment, side: str, weld: bool | None = None) -> tuple:
+        """Per sheet, the labels this side's fusion joins.
+
+        A weld also fuses sheet k-1, which its own sever does not split: there the laid
+        path's melt strip, moved half a kerf right by kerf compensation, reaches across the
+        design line, into whatever lies on the right in that sheet.
+        """
+        near = s.near(side)
+        weld = s.kind == "weld" if weld is None else weld
+        if not weld or side != "left" or s.k < 1 or not s.shifted_left:
+            return near
+        return near[: s.k - 1] + (s.shifted_left[s.k - 1],) + near[s.k :]
+
+    def lowest_unwanted(self, s: Segment, side: str) -> int | None:
+        """The lowest interface where this side's fusion joins two labels that must stay apart."""
+        return lowest_unwanted_of(self.fusion_sets(s, side), self.fused(s))
+
+    def surviving(self, s: Segment, side: str) -> list[tuple[str, int]]:
+        """(body, interface) fusions that stay after this side's release."""
+        u = self.lowest_unwanted(s, side)
+        near = self.fusion_sets(s, side)
+        return [
+            (next(iter(near[i])), i)
+            for i in self.fused(s)
+            if (u is None or i < u) and fusion_kind(near[i], near[i + 1]) == "wanted"
+        ]
+
+    # -- welds --------------------------------------------------------------------
+    def overlaps(self) -> list[tuple[str, int, Polygon]]:
+        """Every connected overlap of one body between sheet i and i+1, i+1 new in this stage."""
+        out = []
+        for i in range(max(self.first_new - 1, 0), self.top):
+            lower, upper = self.maps[i], self.maps[i + 1]
+            for body in sorted({r.label for r in upper.regions if r.label is not None}):
+                shared = lower.geometry(body).intersection(upper.geometry(body))
+                for poly in polygons(shared):
+                    if poly.area >= MIN_WELD_AREA and not poly.buffer(-self.process.kerf / 2).is_empty:
+                        out.append((body, i, poly))
+        return out
+
+    def coverage(self, segments: list[Segment], overlaps) -> set[int]:
+        """Indices of overlaps that some surviving fusion welds."""
+        if not overlaps:
+            return set()
+        tree = STRtree([p for _, _, p in overlaps])
+        covered = set()
+        for s in segments:
+            mid, lp, rp = samples(s.line)
+            for side, p in (("left", lp), ("right", rp)):
+                for body, i in self.surviving(s, side):
+                    for j in tree.query(p, predicate="intersects"):
+                        b, ii, _ = overlaps[int(j)]
+                        if b == body and ii == i:
+                            covered.add(int(j))
+        return covered
+
+    def conversions(self, segments: list[Segment], overlaps, uncovered: set[int]) -> set[int]:
+        """Boundary cuts that become welds: those on the edge of an unwelded overlap."""
+        out = set()
+        if not uncovered:
+            return out
+        tree = STRtree([overlaps[j][2] for j in sorted(uncovered)])
+        index = sorted(uncovered)
+        for idx, s in enumerate(segments):
+            if s.kind != "cut" or s.k < max(1, self.first_new):
+                continue
+            mid, lp, rp = samples(s.line)
+            for side, p in (("left", lp), ("right", rp)):
+                near, i = self.fusion_sets(s, side, weld=True), s.k - 1
+                if fusion_kind(near[i], near[i + 1]) != "wanted":
+                    continue
+                for j in tree.query(p, predicate="intersects"):
+                    body, ii, _ = overlaps[index[int(j)]]
+                    if ii == i and near[i] == {body}:
+                        out.add(idx)
+        return out
+
+    def interior_welds(self, overlaps, uncovered: set[int]) -> list[tuple[LineString, int]]:
+        return [(weld_path(overlaps[j][2], self.process), overlaps[j][1] + 1) for j in sorted(uncovered)]
+
+    # -- the whole stage ----------------------------------------------------------
+    def run(self) -> StagePlan:
+        overlaps = self.overlaps()
+        segments = self.arrangement.segments([])
+        self.decide(segments, set())
+        uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
+        convert = self.conversions(segments, overlaps, uncovered)
+        self.decide(segments, convert)
+        uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
+        weld_lines = [wl for wl in self.interior_welds(overlaps, uncovered) if wl[0] is not None]
+        weld_lines += self.spirals(segments)
+        if weld_lines:
+            segments = self.arrangement.segments(weld_lines)
+            self.decide(segments, set())
+            base_uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
+            convert = self.conversions(segments, overlaps, base_uncovered)
+            self.decide(segments, convert)
+        self.segments = segments
+        return self.emit(segments)
+
+    def spirals(self, segments: list[Segment]) -> list[tuple[LineString, int]]:
+        """Spiral welds for the welds asked for: always with ``spiral``, else where too short."""
+        out = []
+        for req in self.requests:
+            have = self.weld_length(segments, req)
+            if not req.spiral and have >= req.min_length:
+                continue
+            line = spiral_path(req.region, req.min_length - have if not req.spiral else 0.0, self.process)
+            if line is not None:
+                out.append((line, req.interface + 1))
+        return out
+
+    def weld_length(self, segments: list[Segment], req: WeldRequest) -> float:
+        """How much surviving weld the segments lay inside a requested region."""
+        zone = req.region.buffer(NEAR)
+        total = 0.0
+        for s in segments:
+            for side in ("left", "right"):
+                if (req.body, req.interface) in self.surviving(s, side):
+                    total += s.line.intersection(zone).length
+        return total
+
+    def emit(self, segments: list[Segment]) -> StagePlan:
+        """Merge segments into ops: parents (deepest first, inner before outer), releases, heals."""
+        groups: dict[tuple, list[Segment]] = {}
+        for s in segments:
+            key = (s.kind, s.k, _offset_sign(s), self.lowest_unwanted(s, "left"), self.lowest_unwanted(s, "right"))
+            groups.setdefault(key, []).append(s)
+        nodes = junctions_of(segments)
+        paths = [(key, path) for key, members in groups.items() for path in merge_paths([m.line for m in members], nodes)]
+        paths.sort(key=lambda t: (t[0][1], enclosed_area(t[1]), t[1].bounds, str(t[0])))
+        half = self.process.kerf / 2
+        trees: dict[tuple, STRtree] = {}
+        parents, laid_paths, releases, hints, heal_pieces = [], [], [], [], []
+        for key, path in paths:
+            kind, k, sign, ul, ur = key
+            laid = offset_path(path, sign * half, nodes) if sign else path
+            op = self._op(kind, k, laid, note=parent_note(kind, k))
+            parents.append(op)
+            laid_paths.append(laid)
+            members = segments_of(path, groups[key], trees, key)
+            for m in members:
+                for j, body in self._severed_bodies(m):
+                    if j == self.top:
+                        heal_pieces.append((m.line, len(parents) - 1))
+                    elif m.weld_at is None:  # an interior weld is open: it weakens, never splits
+                        mid = m.line.interpolate(0.5, normalized=True)
+                        hints.append(
+                            Hint(
+                                j,
+                                f"sheet {j} would need healing under sheet {self.top} at "
+                                f"{fmt_point(mid.x, mid.y)} (body '{body}'): split the job into two "
+                                f"stages or make sheet {j + 1} surplus there",
+                            )
+                        )
+        for op, (key, _) in zip(parents, paths):
+            for side, u in (("left", key[3]), ("right", key[4])):
+                if u is None:
+                    continue
+                rel = release_path(op, self.process.release_offset * (1 if side == "left" else -1))
+                if rel is not None:
+                    releases.append(
+                        self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release {side} of op {op.id}")
+                    )
+        heals = self._heals(parents, laid_paths, heal_pieces)
+        return StagePlan(parents + releases + heals, hints)
+
+    def _severed_bodies(self, m: Segment):
+        """(sheet, body) where the op on ``m`` severs one body through and through: a heal is owed."""
+        for j in range(m.k, self.top + 1):
+            a, b = m.left[j], m.right[j]
+            if a == b and a is not None and a is not VOID and j not in m.required:
+                yield j, a
+
+    def _heals(self, parents: list[Op], paths: list[LineString], pieces) -> list[Op]:
+        by_parent: dict[int, list[LineString]] = {}
+        for line, pi in pieces:
+            by_parent.setdefault(pi, []).append(line)
+        out = []
+        for pi in sorted(by_parent):
+            path = paths[pi]
+            intervals = [interval(path, line) for line in by_parent[pi]]
+            for a, b in merge_intervals(intervals):
+                piece = sub_path(path, a, b)
+                if piece is None or piece.length < 1e-6:
+                    continue
+                closed = abs((b - a) - path.length) < 1e-6 and is_ring(path)
+                pts = list(piece.coords)
+                if closed:
+                    pts = pts[:-1]
+                out.append(
+                    Op(
+                        self.next_id + 0,
+                        self.stage.index,
+                        "heal",
+                        self.top,
+                        [(round(x, 6), round(y, 6)) for x, y in pts],
+                        closed=closed,
+                        side="left",
+                        parent=parents[pi].id,
+                        note=f"heal sheet {self.top} along op {parents[pi].id}",
+                    )
+                )
+                self.next_id += 1
+        return out
+
+    def _op(self, kind: str, sheet: int, path: LineString, side=None, parent=None, note="") -> Op:
+        pts = list(path.coords)
+        closed = is_ring(path)
+        if closed:
+            pts = pts[:-1]
+        op = Op(
+            self.next_id,
+            self.stage.index,
+            kind,
+            sheet,
+            [(round(x, 6), round(y, 6)) for x, y in pts],
+            closed=closed,
+            side=side,
+            parent=parent,
+            note=note,
+        )
+        self.next_id += 1
+        return op
+
+
+def lowest_unwanted_of(near: tuple, interfaces: range) -> int | None:
+    return next((i for i in interfaces if fusion_kind(near[i], near[i + 1]) == "unwanted"), None)
+
+
+def fusion_kind(lower: frozenset, upper: frozenset) -> str:
+    """'wanted' (one body on both sheets), 'harmless' (only surplus, or nothing) or 'unwanted'."""
+    lower, upper = lower - {VOID}, upper - {VOID}  # nothing joins what was taken out
+    if not lower or not upper or (lower | upper) <= {None}:
+        return "harmless"
+    if len(lower) == 1 and lower == upper:
+        return "wanted"
+    return "unwanted"
+
+
+def _offset_sign(s: Segment) -> int:
+    """-1: move right (surplus is right of an oriented segment in sheet k), 0: stay on the line."""
+    if s.kind == "weld" and s.weld_at is not None and not s.required:
+        return 0
+    a, b = s.left[s.k], s.right[s.k]
+    if b is None and a is not None and a is not VOID:
+        return -1
+    return 0
+
+

@@ -1,0 +1,149 @@
+"""Stages: the fewest stage breaks whose plan passes verify, and the plan of each stage in turn."""
+
+from __future__ import annotations
+
+from ..errors import PlanError, fmt_point
+from ..model.sheetmap import SheetMap, WeldRequest
+from ..process.constants import Process
+from ..process.ops import Op, Stage
+from ..simulate import simulate
+from .arrangement import MIN_WELD_AREA
+from .stage import Hint, StagePlanner
+
+
+def plan(
+    maps: list[SheetMap],
+    process: Process,
+    stages: str | list[list[int]] = "auto",
+    requests: list[WeldRequest] = (),
+    max_rounds: int | None = None,
+):
+    """Ops, stages and warnings for the design ``maps``.
+
+    Args:
+        stages: ``"auto"`` (fewest stages that pass), ``"incremental"`` (one per sheet),
+            or explicit stages as lists of the sheets each adds, bottom first.
+    """
+    n = len(maps)
+    if stages == "incremental":
+        breaks = set(range(n - 1))
+    elif stages == "auto":
+        breaks = set()
+    elif isinstance(stages, (list, tuple)):
+        breaks = _breaks_from(stages, n)
+    else:
+        raise PlanError(f"stages must be 'auto', 'incremental' or a list of sheet groups, got {stages!r}")
+    fixed = stages != "auto"
+    reasons: dict[int, str] = {}
+    for _ in range((max_rounds or n) + 1):
+        stage_list = _stages(breaks, n, reasons)
+        ops, hints = _plan_stages(maps, process, stage_list, requests)
+        new = {h.sheet: h.reason for h in hints if h.sheet not in breaks and h.sheet < n - 1}
+        if new and not fixed:
+            breaks |= set(new)
+            reasons.update(new)
+            continue
+        outcome = simulate(maps, ops, stage_list, process)
+        if outcome.ok:
+            _describe_removals(maps, stage_list)
+            return ops, stage_list, [p.message for p in outcome.warnings]
+        trapped = {}
+        for p in outcome.errors:
+            if p.kind == "trapped surplus" and p.sheet is not None and p.sheet < n - 1 and p.sheet not in breaks:
+                trapped[p.sheet] = f"surplus in sheet {p.sheet} at {fmt_point(*p.location)} would be trapped"
+        if trapped and not fixed:
+            breaks |= set(trapped)
+            reasons.update(trapped)
+            continue
+        if not fixed and len(breaks) < n - 1:
+            # no problem points at a sheet: try one more break anywhere, then one stage per sheet
+            found = _one_more_break(maps, process, breaks, reasons, requests)
+            extra = {found} if found is not None else set(range(n - 1)) - breaks
+            breaks |= extra
+            reasons.update({s: f"no plan passes with sheet {s + 1} on while sheet {s} is cut" for s in extra})
+            continue
+        lines = [p.message for p in outcome.errors] + [h.reason for h in hints]
+        err = PlanError("no plan passes verify:\n  " + "\n  ".join(dict.fromkeys(lines)))
+        err.attempt = (ops, stage_list, outcome)  # the last plan tried, for inspection
+        raise err
+    raise PlanError("planning did not converge")  # pragma: no cover
+
+
+def _one_more_break(maps, process, breaks: set[int], reasons: dict, requests) -> int | None:
+    """The lowest sheet after which one more stage break makes the job pass, if any does."""
+    for candidate in sorted(set(range(len(maps) - 1)) - breaks):
+        stage_list = _stages(breaks | {candidate}, len(maps), reasons)
+        ops, hints = _plan_stages(maps, process, stage_list, requests)
+        if not [h for h in hints if h.sheet not in breaks | {candidate}] and simulate(maps, ops, stage_list, process).ok:
+            return candidate
+    return None
+
+
+def _breaks_from(groups, n: int) -> set[int]:
+    flat = [s for g in groups for s in g]
+    if sorted(flat) != list(range(n)) or flat != sorted(flat):
+        raise PlanError(f"explicit stages must list sheets 0..{n - 1} once each, bottom first: got {groups!r}")
+    out, top = set(), -1
+    for g in groups[:-1]:
+        top += len(g)
+        out.add(top)
+    return out
+
+
+def _stages(breaks: set[int], n: int, reasons: dict[int, str]) -> list[Stage]:
+    """Stages that end after each sheet in ``breaks`` (and after the top sheet)."""
+    out, lo = [], 0
+    for idx, top in enumerate(sorted(breaks) + [n - 1]):
+        what = f"sheet {lo}" if lo == top else f"sheets {lo}-{top}"
+        if idx == 0:
+            instr = f"Lay {what} on the bed, bottom first, aligned to the origin corner."
+        else:
+            instr = f"Lay {what} on top, aligned with the sheets below."
+        out.append(Stage(idx, list(range(0, top + 1)), instr, reasons.get(lo - 1, "") if idx else ""))
+        lo = top + 1
+    return out
+
+
+def _describe_removals(maps: list[SheetMap], stages: list[Stage]) -> None:
+    """Say what surplus to take out before each later stage (loose surplus with no body above)."""
+    for prev, stage in zip(stages, stages[1:]):
+        items = []
+        for sheet in prev.sheets:
+            for r in maps[sheet].regions:
+                if r.label is not None:
+                    continue
+                covered = any(
+                    rr.label is not None and rr.polygon.intersection(r.polygon).area > MIN_WELD_AREA
+                    for j in range(sheet + 1, prev.top + 1)
+                    for rr in maps[j].regions
+                )
+                if covered or r.polygon.area >= 0.5 * maps[sheet].width * maps[sheet].height:
+                    continue
+                p = r.polygon.representative_point()
+                items.append(f"sheet {sheet} at {fmt_point(p.x, p.y)} ({r.polygon.area:.0f} mm^2)")
+        removal = "Remove the loose surplus" + (": " + "; ".join(items) if items else "") + ". "
+        why = f" (Why a new stage: {stage.reason}.)" if stage.reason else ""
+        stage.instructions = removal + stage.instructions + why
+
+
+# ----------------------------------------------------------------------------------------
+# one pass over all stages
+
+
+def _plan_stages(maps: list[SheetMap], process: Process, stages: list[Stage], requests=()):
+    """Ops for every stage in turn, and the hints of sheets that should end a stage."""
+    ops: list[Op] = []
+    hints: list[Hint] = []
+    lo = 0
+    for stage in stages:
+        sp = StagePlanner(maps, process, stage, first_new=lo, next_id=len(ops), requests=requests).run()
+        ops += sp.ops
+        hints += sp.hints
+        lo = stage.top + 1
+    return ops, hints
+
+
+# ----------------------------------------------------------------------------------------
+# geometry helpers
+
+

@@ -1,0 +1,264 @@
+"""The judge: pieces against the design (PROCESS.md, Outcome: pieces)."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from itertools import product
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Polygon
+
+from ..errors import fmt_point
+from ..process.ops import Op
+from .machine import NEAR, TINY, Fusion, Machine
+from .outcome import (
+    INVALID_OP,
+    SPLIT_BODY,
+    STUCK,
+    TRAPPED,
+    UNWANTED_SEVER,
+    Piece,
+    Problem,
+    label_order,
+    name_of,
+    names,
+    sheets_text,
+)
+from .pieces import Design, Partition
+
+_STATION = 1.0
+"""Spacing (mm) of the samples that look for unwanted severs along a line."""
+
+
+class Judge:
+    """Compares the pieces with the design (PROCESS.md, "Outcome: pieces")."""
+
+    def __init__(self, part: Partition, machine: Machine, design: Design):
+        self.part, self.machine, self.design = part, machine, design
+        self.holding: dict[str, list[Piece]] = defaultdict(list)
+        for piece in part.pieces:
+            for body in piece.bodies:
+                self.holding[body].append(piece)
+        self.culprit: dict[int, tuple] = {}  # piece -> first link joining two labels in it
+        for link in part.links:
+            a, b = link[0], link[1]
+            if part.labels[a] != part.labels[b]:
+                self.culprit.setdefault(int(part.piece_of_cell[a]), link)
+
+    def problems(self) -> list[Problem]:
+        found = []
+        for body in self.design.bodies:
+            found += self._split(body)
+        for piece in self.part.pieces:
+            if len(piece.labels) > 1:
+                found.append(self._stuck(piece))
+            elif piece.is_surplus:
+                found += self._trapped(piece)
+        for sheet in self.part.sheets:
+            found += self._unwanted_severs(sheet)
+        return found
+
+    # split body
+    def _split(self, body: str) -> list[Problem]:
+        pieces = self.holding[body]
+        if len(pieces) == 1:
+            return []
+        if not pieces:
+            sheet, poly = self._design_region(body)
+            where = poly.representative_point()
+            return [
+                Problem(
+                    SPLIT_BODY, "error", (body,), sheet, (where.x, where.y),
+                    f"body {body!r} does not come out: none of its material in sheet {sheet} "
+                    f"near {fmt_point(where.x, where.y)} survives",
+                )
+            ]
+        cells = [self._body_cells(p, body) for p in pieces]
+        order = sorted(range(len(pieces)), key=lambda k: -sum(g.area for _, g in cells[k]))
+        sheet, where, how = _separation(cells[order[0]], cells[order[1]])
+        return [
+            Problem(
+                SPLIT_BODY, "error", (body,), sheet, where,
+                f"body {body!r} falls into {len(pieces)} pieces: {how}",
+            )
+        ]
+
+    def _body_cells(self, piece: Piece, body: str) -> list[tuple[int, Polygon]]:
+        part = self.part
+        cells = [c for c in part.cells_of(piece) if body in part.labels[c]]
+        return [(int(part.sheet_of[c]), part.geoms[c]) for c in cells]
+
+    def _design_region(self, body: str) -> tuple[int, Polygon]:
+        maps = self.machine.maps.values()
+        found = [(m.index, r.polygon) for m in maps for r in m.regions if r.label == body]
+        return max(found, key=lambda f: f[1].area)
+
+    # stuck
+    def _stuck(self, piece: Piece) -> Problem:
+        what = names(piece.labels)
+        sheet, where, how = self._stuck_cause(piece)
+        return Problem(
+            STUCK, "error", piece.bodies, sheet, where, f"{what} come out stuck together: {how}"
+        )
+
+    def _stuck_cause(self, piece: Piece) -> tuple[int, tuple[float, float], str]:
+        """Where two labels meet in the piece: a cell holding both, or a strip joining them."""
+        part = self.part
+        for c in part.cells_of(piece):
+            if len(part.labels[c]) > 1:
+                return self._shared_cell(int(c))
+        if piece.index in self.culprit:
+            return _fused_here(part, *self.culprit[piece.index])
+        x, y = piece.location
+        return piece.sheets[0], (x, y), f"in {sheets_text(piece.sheets)} near {fmt_point(x, y)}"
+
+    def _shared_cell(self, c: int) -> tuple[int, tuple[float, float], str]:
+        """(sheet, place, sentence) for a cell holding two labels: halfway between their zones."""
+        part, sheet = self.part, int(self.part.sheet_of[c])
+        first, second = sorted(part.labels[c], key=label_order)[:2]
+        zones, labels = self.design.zones[sheet]
+        held = [
+            part.geoms[c].intersection(shapely.union_all(zones[[l == label for l in labels]]))
+            for label in (first, second)
+        ]
+        p = shapely.shortest_line(*held).interpolate(0.5, normalized=True)
+        return sheet, (p.x, p.y), (
+            f"nothing severs {name_of(first)} from {name_of(second)} in sheet {sheet} "
+            f"near {fmt_point(p.x, p.y)}"
+        )
+
+    # trapped surplus
+    def _trapped(self, piece: Piece) -> list[Problem]:
+        pieces = self.part.pieces
+        over = sorted({b for k in self.part.above[piece.index] for b in pieces[k].bodies})
+        under = sorted({b for k in self.part.below[piece.index] for b in pieces[k].bodies})
+        if not (over and under):
+            return []
+        x, y = piece.location
+        bodies = tuple(sorted(set(over) | set(under)))
+        return [
+            Problem(
+                TRAPPED, "error", bodies, piece.sheets[0], (x, y),
+                f"surplus in {sheets_text(piece.sheets)} near {fmt_point(x, y)} is trapped: "
+                f"{names(over)} lies above it and {names(under)} below; add a stage break "
+                f"after sheet {piece.sheets[-1]} so it can be taken out",
+            )
+        ]
+
+    # unwanted severs
+    def _unwanted_severs(self, sheet: int) -> list[Problem]:
+        """Sever lines with one body on both sides in the design: one problem per op."""
+        found: dict[int, dict] = {}
+        for op_id, line in self.machine.severs[sheet]:
+            hit = self._sever_through_body(sheet, line)
+            if hit is None:
+                continue
+            g = found.setdefault(op_id, dict(bodies=set(), length=0.0, at=hit[2], splits=False))
+            g["bodies"] |= hit[0]
+            g["length"] += hit[1]
+            g["splits"] |= hit[3]
+        return [self._sever_problem(sheet, op_id, g) for op_id, g in found.items()]
+
+    def _sever_through_body(self, sheet: int, line: LineString):
+        """(bodies, length, place, cuts apart) where ``line`` has one body on both sides, or None.
+
+        Both sides are sampled about a kerf away from the line, every _STATION along it.
+        """
+        bits = self.design.body_bits(sheet, line)
+        mids, left, right, step = _flanks(bits, self.machine.process.kerf)
+        if not len(mids):
+            return None
+        on_left = self.design.region_labels_at(sheet, left)
+        on_right = self.design.region_labels_at(sheet, right)
+        same = np.array([a == b and isinstance(a, str) for a, b in zip(on_left, on_right)])
+        if not same.any():
+            return None
+        piece_l, piece_r = (self.part.piece_at(sheet, pts[same]) for pts in (left, right))
+        apart = bool(((piece_l != piece_r) & (piece_l >= 0) & (piece_r >= 0)).any())
+        bodies = {label for label, s in zip(on_left, same) if s}
+        middle = mids[same][same.sum() // 2]
+        return bodies, float(step[same].sum()), (middle.x, middle.y), apart
+
+    def _sever_problem(self, sheet: int, op_id: int, g: dict) -> Problem:
+        op = self.machine.ran[op_id]
+        bodies = tuple(sorted(g["bodies"]))
+        x, y = g["at"]
+        apart = " and cuts it apart" if g["splits"] else ""
+        return Problem(
+            UNWANTED_SEVER, "error" if g["splits"] else "warning", bodies, sheet, (x, y),
+            f"{op.kind} {op.id} severs {names(bodies)} in sheet {sheet} along "
+            f"{g['length']:.1f} mm near {fmt_point(x, y)}{apart}; heal it with sheet {sheet} "
+            f"on top, or cut at another depth or stage",
+        )
+
+
+def _separation(main: list[tuple[int, Polygon]], other: list[tuple[int, Polygon]]):
+    """(sheet, place, sentence) saying where two pieces of one body come apart."""
+    for (s, a), (t, b) in product(main, other):
+        if s == t and a.distance(b) < NEAR:
+            shared = a.boundary.intersection(b.boundary)
+            p = shared.representative_point() if not shared.is_empty else a.representative_point()
+            return s, (p.x, p.y), f"it is severed in sheet {s} near {fmt_point(p.x, p.y)}"
+    for (s, a), (t, b) in product(main, other):
+        if abs(s - t) == 1:
+            overlap = a.intersection(b)
+            if overlap.area > TINY:
+                p = overlap.representative_point()
+                lo = min(s, t)
+                return lo, (p.x, p.y), (
+                    f"sheets {lo} and {lo + 1} are not welded together near {fmt_point(p.x, p.y)}"
+                )
+    s, b = other[0]
+    p = b.representative_point()
+    return s, (p.x, p.y), f"its part in sheet {s} near {fmt_point(p.x, p.y)} is on its own"
+
+
+def _fused_here(part: Partition, a: int, b: int, fusion: Fusion, interface: int):
+    """(sheet, place, sentence) for a strip that joins two differently labelled cells."""
+    strip = fusion.at(interface)
+    p = strip.intersection(part.geoms[a]).intersection(part.geoms[b]).representative_point()
+    op = fusion.op
+
+    def what(c: int) -> str:
+        return names(sorted(part.labels[c], key=label_order)) or "an offcut"
+
+    return interface, (p.x, p.y), (
+        f"{op.kind} {op.id} welds {what(a)} in sheet {interface} to {what(b)} in sheet "
+        f"{interface + 1} near {fmt_point(p.x, p.y)} on its {fusion.side} side; release that side"
+    )
+
+
+def _flanks(bits: list[LineString], offset: float):
+    """Stations every _STATION along ``bits``: (midpoints, the points ``offset`` to their
+    left and right, the length each station stands for)."""
+    mids, left, right, step = [], [], [], []
+    for bit in bits:
+        if bit.length < offset:  # a corner clipped, or a crossing: no sever along a body
+            continue
+        n = max(1, int(np.ceil(bit.length / _STATION)))
+        at = (np.arange(n) + 0.5) * bit.length / n
+        before = shapely.line_interpolate_point(bit, np.maximum(at - 1e-3, 0))
+        after = shapely.line_interpolate_point(bit, np.minimum(at + 1e-3, bit.length))
+        t = shapely.get_coordinates(after) - shapely.get_coordinates(before)
+        t /= np.linalg.norm(t, axis=1, keepdims=True)
+        normal = np.column_stack([-t[:, 1], t[:, 0]]) * offset
+        mid = shapely.get_coordinates(shapely.line_interpolate_point(bit, at))
+        mids += list(shapely.points(mid))
+        left += list(shapely.points(mid + normal))
+        right += list(shapely.points(mid - normal))
+        step += [bit.length / n] * n
+    return (np.array(mids, dtype=object), np.array(left, dtype=object),
+            np.array(right, dtype=object), np.array(step))
+
+
+def invalid_op(op: Op, reason: str, ops: dict[int, Op]) -> Problem:
+    path = op.points or (ops[op.parent].points if op.parent in ops else [])
+    where = tuple(path[0]) if path else None
+    near = f" near {fmt_point(*where)}" if where else ""
+    return Problem(
+        INVALID_OP, "error", (), op.sheet, where,
+        f"{op.kind} {op.id} in sheet {op.sheet}{near} cannot run: {reason}",
+    )
+
+

@@ -1,0 +1,275 @@
+"""The machine: what each op does to the stack (sever lines, fusion strips, releases, heals)."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+from shapely import STRtree
+from shapely.geometry import LineString, Point, Polygon, box
+from shapely.ops import substring
+
+from ..model.sheetmap import SheetMap
+from ..process.constants import Process
+from ..process.ops import KINDS, Op, Stage
+from .outcome import Piece
+
+SIDES = ("left", "right")
+
+
+FUSION_WIDTH = 0.05
+"""Width of a fusion strip: the melt zone beside a path, well under a kerf."""
+
+
+_CLEAR = 0.005
+"""A strip keeps this far from its own path and ends, so that a cell across the path, or
+past its end, can only touch the strip, never overlap it."""
+
+
+_HEAL_TOL = 1e-3
+"""A heal zone reaches this far across its path (to take in the healed sever itself) and
+stops this short of its ends (so that a sever crossing there is not taken in)."""
+
+
+TINY = 1e-4
+"""Area (mm²) below which an overlap is rounding noise, not material."""
+
+
+GRID = 1e-6
+"""Sever lines are noded on this grid, so that coincident paths of two ops merge exactly."""
+
+
+NEAR = 1e-5
+"""Distance within which a noded line piece is taken to lie on an original sever."""
+
+
+@dataclass
+class Fusion:
+    """One side of a cut or weld: the strip it welds at interfaces ``low .. top-1``."""
+
+    op: Op
+    side: str
+    low: int
+    top: int
+    strip: Polygon
+    releases: list[tuple[int, Polygon]] = field(default_factory=list)
+    """(m, zone) of each release on this side: no fusion in the zone from interface m-1 up."""
+    _left: dict = field(default_factory=dict, repr=False)
+
+    def at(self, interface: int) -> Polygon | None:
+        """The strip that still welds ``interface``: what no release has taken away."""
+        if not self.low <= interface < self.top:
+            return None
+        which = tuple(k for k, (m, _) in enumerate(self.releases) if m - 1 <= interface)
+        if which not in self._left:
+            zones = [self.releases[k][1] for k in which]
+            strip = self.strip.difference(shapely.union_all(zones)) if zones else self.strip
+            self._left[which] = None if strip.area <= TINY else strip
+        return self._left[which]
+
+
+class Machine:
+    """The stack while the laser runs: sever lines per sheet, fusions, lifted-out void."""
+
+    def __init__(self, sheet_maps: list[SheetMap], process: Process):
+        self.maps = {m.index: m for m in sheet_maps}
+        self.process = process
+        self.severs: dict[int, list[tuple[int, LineString]]] = defaultdict(list)
+        self.fusions: list[Fusion] = []
+        self.void: dict[int, list[Polygon]] = defaultdict(list)
+        self.ran: dict[int, Op] = {}
+        self.reach: dict[int, range] = {}  # sheets each cut or weld went through
+
+    def run(self, op: Op, stage: Stage) -> str | None:
+        """Apply ``op`` in ``stage``; if it cannot run, return why instead."""
+        reason = self._refusal(op, stage)
+        if reason is None:
+            effect = {
+                "cut": self._cut, "weld": self._cut, "release": self._release, "heal": self._heal
+            }[op.kind]
+            effect(op, stage.top)
+            self.ran[op.id] = op
+        return reason
+
+    def lift(self, piece: Piece) -> None:
+        """The user takes ``piece`` out: its material is void for the rest of the job."""
+        for sheet, poly in piece.cells:
+            self.void[sheet].append(poly)
+
+    def _cut(self, op: Op, top: int) -> None:
+        line = _path(op)
+        self.reach[op.id] = range(op.sheet, top + 1)
+        for sheet in self.reach[op.id]:
+            self.severs[sheet].append((op.id, line))
+        low = op.sheet if op.kind == "cut" else op.sheet - 1
+        if low < top:
+            strip_path = _trim(line, _CLEAR)
+            for side in SIDES:
+                strip = _band(strip_path, side, _CLEAR, FUSION_WIDTH)
+                self.fusions.append(Fusion(op, side, low, top, strip))
+
+    def _release(self, op: Op, top: int) -> None:
+        # Where the parent cut, the release's own sever merges with the parent's kerf, so
+        # it adds no line; the sliver between them evaporates, and with it the parent's
+        # fusion on that side. Sheets laid on after the parent's stage it really severs.
+        if len(op.points) >= 2:
+            line = _path(op)
+            for sheet in range(op.sheet, top + 1):
+                if sheet not in self.reach[op.parent]:
+                    self.severs[sheet].append((op.id, line))
+            # Mitred, so that at a corner the zone still reaches the parent's strip.
+            reach = self.process.release_offset + 2 * FUSION_WIDTH
+            # round ends: the release melts around its tip too, where the parent turns
+            # back to a junction (kerf-offset paths end in a short leg to their junction)
+            zone = line.buffer(reach, cap_style="round", join_style="mitre")
+        else:  # no path given: the release runs along the whole parent
+            zone = box(-1e9, -1e9, 1e9, 1e9)
+        for fusion in self.fusions:
+            if fusion.op.id == op.parent and fusion.side == op.side:
+                fusion.releases.append((op.sheet, zone))
+
+    def _heal(self, op: Op, top: int) -> None:
+        # The zone stops half a tolerance short of the heal's ends, the severs are split a
+        # whole tolerance short: what lies between the splits is inside, what crosses at
+        # the ends is outside.
+        line = _path(op)
+        reach = self.process.heal_offset + _HEAL_TOL
+        zone = _band(_trim(line, _HEAL_TOL / 2), op.side, -_HEAL_TOL, reach)
+        caps = _end_caps(_trim(line, _HEAL_TOL), op.side, -2 * _HEAL_TOL, reach + _HEAL_TOL)
+        self.severs[op.sheet] = _erase(self.severs[op.sheet], zone, caps)
+
+    def _refusal(self, op: Op, stage: Stage) -> str | None:
+        """Why ``op`` cannot run as given (PROCESS.md's parameter rules), or None."""
+        if op.kind not in KINDS:
+            return f"unknown kind {op.kind!r}"
+        if op.sheet not in stage.sheets:
+            return f"sheet {op.sheet} is not in the stack in stage {stage.index}"
+        if op.kind in ("release", "heal") and op.side not in SIDES:
+            return f"a {op.kind} needs side 'left' or 'right', not {op.side!r}"
+        if op.kind != "release" and len(op.points) < 2:
+            return "its path has fewer than two points"
+        if op.kind == "weld" and op.sheet < 1:
+            return "a weld needs sheet >= 1 (the upper sheet of the welded interface)"
+        if op.kind == "heal" and op.sheet != stage.top:
+            return (
+                f"sheet {op.sheet} is not the top sheet of stage {stage.index}: sheet "
+                f"{stage.top} lies on it and takes the defocused heat; heal it in a stage "
+                f"where sheet {op.sheet} is on top"
+            )
+        if op.kind == "release":
+            return self._release_refusal(op)
+        return None
+
+    def _release_refusal(self, op: Op) -> str | None:
+        parent = self.ran.get(op.parent) if op.parent is not None else None
+        if parent is None:
+            return f"its parent op {op.parent} has not run before it"
+        if parent.kind not in ("cut", "weld"):
+            return f"its parent op {parent.id} is a {parent.kind}, not a cut or weld"
+        lowest = parent.sheet + (1 if parent.kind == "cut" else 0)
+        if op.sheet < lowest:
+            return f"a release of {parent.kind} {parent.id} needs sheet >= {lowest}"
+        if len(op.points) >= 2:
+            lies = _side_of(_path(parent), _path(op).interpolate(0.5, normalized=True))
+            if lies is not None and lies != op.side:
+                return f"it lies on the {lies} of {parent.kind} {parent.id} but says {op.side}"
+        return None
+
+
+def _erase(severs: list[tuple[int, LineString]], zone: Polygon, caps: list[LineString]):
+    """The sever lines left after a heal closes whatever lies inside its zone.
+
+    The lines that reach the zone are noded together (and split where the zone ends), so
+    a parallel sever inside the zone goes with the healed one, while a sever that crosses
+    the zone keeps every bit outside it.
+    """
+    lines = np.array([line for _, line in severs], dtype=object)
+    near = shapely.intersects(zone, lines) if len(lines) else np.zeros(0, dtype=bool)
+    if not near.any():
+        return severs
+    kept = [sever for sever, hit in zip(severs, near) if not hit]
+    tagged = [sever for sever, hit in zip(severs, near) if hit]
+    pieces = line_parts(shapely.union_all(list(lines[near]) + caps, grid_size=GRID))
+    pieces = pieces[~shapely.covers(zone, pieces)]
+    tree = STRtree(lines[near])
+    for piece in pieces:
+        owners = tree.query(piece.interpolate(0.5, normalized=True), "dwithin", NEAR)
+        if len(owners):  # else the piece is a bit of a cap, not a sever
+            kept.append((tagged[int(owners.min())][0], piece))
+    return kept
+
+
+def _path(op: Op) -> LineString:
+    """An op's path as a LineString (closed paths end where they start)."""
+    pts = list(op.points)
+    if op.closed and len(pts) >= 3 and pts[0] != pts[-1]:
+        pts.append(pts[0])
+    return LineString(pts)
+
+
+def _trim(line: LineString, d: float) -> LineString:
+    """``line`` without ``d`` at each end (closed lines have no ends)."""
+    if line.is_closed or line.length <= 2 * d:
+        return line
+    return substring(line, d, line.length - d)
+
+
+def _band(line: LineString, side: str, near: float, far: float) -> Polygon:
+    """The band between offsets ``near`` and ``far`` to ``side`` of a path, flat at its ends.
+
+    A negative ``near`` reaches across the path.
+    """
+    if line.is_closed and len(line.coords) >= 4:
+        # shapely's single-sided offsets misbehave on closed lines: offset the polygon.
+        poly = shapely.make_valid(Polygon(line.coords))
+        inward = (side == "left") == Polygon(line.coords).exterior.is_ccw
+        sign = -1.0 if inward else 1.0
+        return poly.buffer(sign * near).symmetric_difference(poly.buffer(sign * far))
+    sign = 1.0 if side == "left" else -1.0
+    middle = shapely.offset_curve(line, sign * (near + far) / 2)
+    return middle.buffer((far - near) / 2, cap_style="flat")
+
+
+def _end_caps(line: LineString, side: str, near: float, far: float) -> list[LineString]:
+    """Segments across ``line`` at its two ends, from offset ``near`` to ``far`` on ``side``."""
+    if line.is_closed:
+        return []
+    sign = 1.0 if side == "left" else -1.0
+    c = np.asarray(line.coords)
+    caps = []
+    for end, travel in ((c[0], c[1] - c[0]), (c[-1], c[-1] - c[-2])):
+        left = np.array([-travel[1], travel[0]]) / np.linalg.norm(travel)
+        caps.append(LineString([end + sign * near * left, end + sign * far * left]))
+    return caps
+
+
+def _side_of(line: LineString, p: Point) -> str | None:
+    """Which side of ``line`` (direction of travel) the point lies on; None on the line."""
+    if line.distance(p) < NEAR:
+        return None
+    if line.is_closed and len(line.coords) >= 4:
+        ring = Polygon(line.coords)
+        inside = ring.contains(p)
+        return "left" if inside == ring.exterior.is_ccw else "right"
+    s = line.project(p)
+    d = min(1e-3, line.length / 2)
+    a = line.interpolate(max(s - d, 0.0))
+    b = line.interpolate(min(s + d, line.length))
+    cross = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x)
+    return "left" if cross > 0 else "right"
+
+
+def line_parts(geom) -> np.ndarray:
+    """The LineStrings in a shapely result."""
+    parts = shapely.get_parts(geom)
+    lines = []
+    for g in parts:
+        if g.geom_type == "LineString" and g.length > 0:
+            lines.append(g)
+        elif g.geom_type in ("MultiLineString", "GeometryCollection"):
+            lines += list(line_parts(g))
+    return np.array(lines, dtype=object)
+
+
