@@ -7,14 +7,14 @@ The paper's procedure (LaserStacker, "Calibrating laser cutter settings") in thr
    ``.save(directory)`` writes it for the machine with an instruction sheet and a
    measurement file to fill in.
 2. At the machine, the operator finds for each height the fastest speed that still
-   welds and records it (the CSV format of :mod:`stackcad.calibration_data`).
+   welds and records it (the CSV format of :mod:`stackcad.calibration.data`).
 3. :func:`fit` fits ``S_1``, ``a`` and ``b`` of ``S_{n+1} = S_n ** (a*t + b)`` to the
    measurements with ``scipy.optimize.least_squares``; the :class:`CalibrationFit` prints
    parameters with standard errors and residuals, writes a material profile
    (``.to_profile(path)``, which ``stack.compile(material=path)`` reads) and plots
    measured against fitted speeds (``.plot(path)``).
 
-The model fitted is the one compile uses: both evaluate :mod:`stackcad.speed`.
+The model fitted is the one compile uses: both evaluate :mod:`stackcad.machine.speed`.
 
     >>> from stackcad import calibration
     >>> job = calibration.pattern(sheets=6, thickness=3).save("calibration")   # doctest: +SKIP

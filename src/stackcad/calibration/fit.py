@@ -48,7 +48,7 @@ def fit(
     """Fit ``S_1`` (per thickness), ``a`` and ``b`` to measured weld speeds.
 
     Args:
-        data: a measurement CSV path (see :mod:`stackcad.calibration_data`), or rows.
+        data: a measurement CSV path (see :mod:`stackcad.calibration.data`), or rows.
         base: the profile whose weld depth the model uses (and whose ``a`` is kept when
             ``a`` is not fitted). Defaults to the shipped acrylic profile nearest to the
             data's median thickness.
@@ -116,7 +116,7 @@ def fit(
 
     def model(x: np.ndarray) -> np.ndarray:
         log_s1, a, b = unpack(x)
-        # stackcad.speed's own closed form: the same code compile evaluates
+        # stackcad.machine.speed's own closed form: the same code compile evaluates
         return uniform_log_speed(q + 1.0, t, log_s1[group], a, b)
 
     def residuals(x: np.ndarray) -> np.ndarray:

@@ -4,12 +4,12 @@ The paper finds the fastest speed that still welds at each stacking height with 
 squares with different stacking heights from one to six layers". Here a square ``n``
 sheets high is a column of the top ``n`` sheets welded onto a base plate in the sheet
 below it, so its weld cuts through ``n`` sheets and the weld depth (30 %) of the base:
-the weld at height ``n`` that ``stackcad.speed`` models and a measurement records. The
+the weld at height ``n`` that ``stackcad.machine.speed`` models and a measurement records. The
 tallest square sits on the bottom sheet, so a pattern for heights ``1..N`` is a stack of
 ``N + 1`` sheets. Each height is a row of ``speeds`` such squares (a ladder), whose welds
 run at speeds spaced by a ratio ``step`` around the material profile's current
 prediction, slowest on the left. The ladder's speeds reach the pens through
-``job.extras["speed_overrides"]`` (see stackcad.pens), so everything else (base cuts,
+``job.extras["speed_overrides"]`` (see stackcad.job.pens), so everything else (base cuts,
 releases, pens, sets, files) is the ordinary compiler's and exporter's work, and the job
 is checked with the simulator like any other.
 

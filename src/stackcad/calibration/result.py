@@ -121,14 +121,14 @@ class CalibrationFit:
 
     # -- predictions -----------------------------------------------------------------
     def predict(self, thickness: float, height: float, s1: float | None = None) -> float:
-        """Weld speed (mm/s) at ``height`` sheets of ``thickness`` mm, from stackcad.speed.
+        """Weld speed (mm/s) at ``height`` sheets of ``thickness`` mm, from stackcad.machine.speed.
 
         ``s1`` defaults to the fitted ``S_1`` of that thickness (it must be a measured one).
         """
         return float(uniform_speed(height + self.weld_depth, thickness, self._s1(thickness, s1), self.a, self.b))
 
     def speed_model(self, thickness: float | None = None, weld_speeds: Sequence[float] = ()) -> SpeedModel:
-        """The :class:`~stackcad.speed.SpeedModel` a profile of ``thickness`` mm gets.
+        """The :class:`~stackcad.machine.speed.SpeedModel` a profile of ``thickness`` mm gets.
 
         Raises:
             CalibrationError: the fitted exponent does not make speed fall at that thickness.
@@ -424,5 +424,3 @@ def heights_text(heights: Sequence[int]) -> str:
     """``1-6`` for a run without gaps, else a list."""
     run = len(heights) > 2 and list(heights) == list(range(heights[0], heights[-1] + 1))
     return f"{heights[0]}-{heights[-1]}" if run else listed(heights)
-
-

@@ -1,6 +1,6 @@
 """``stackcad calibrate``: write the calibration pattern, fit the speed model to measurements.
 
-Registered on the main command by ``cli.py``. Only click is imported here; build123d,
+Registered on the main command by ``cli/__init__.py``. Only click is imported here; build123d,
 scipy and matplotlib load inside the commands, so ``stackcad --help`` stays fast. Errors
 are StackErrors, which the main command turns into a one-line message and exit code 2.
 """

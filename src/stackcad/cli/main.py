@@ -111,4 +111,3 @@ def _report(job, outcome) -> str:
     from ..job.report import report
 
     return report(job, outcome)
-

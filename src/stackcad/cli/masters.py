@@ -1,6 +1,6 @@
 """``stackcad masters``: list the master shapes with their parameters; ``show`` draws one.
 
-Registered on the main command by ``cli.py``. Only click is imported here; the masters,
+Registered on the main command by ``cli/__init__.py``. Only click is imported here; the masters,
 build123d and matplotlib load inside the commands, so ``stackcad --help`` stays fast.
 Errors are StackErrors, which the main command turns into a one-line message and exit 2.
 """

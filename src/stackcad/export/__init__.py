@@ -1,6 +1,6 @@
 """Export: a job as files for real laser software, per stage and per pen set.
 
-:func:`save` plans the pens on the machine (stackcad.pens), renders every requested
+:func:`save` plans the pens on the machine (stackcad.job.pens), renders every requested
 format in memory, adds a settings table per set, ``job.json`` (the job with its pens) and
 README.txt, then writes the folder at once (export.files.commit). Each writer module
 (``svg``, ``las``, ``lightburn``, ``gcode``, ``dxf``) has one entry point,
@@ -55,7 +55,7 @@ def save(
 
     Raises:
         ProfileError: a format the machine does not take, or a job larger than its bed.
-        PlanError: an op the pens cannot express (see stackcad.pens).
+        PlanError: an op the pens cannot express (see stackcad.job.pens).
     """
     machine = as_machine(machine, job.machine)
     material = as_material(material, job.material)

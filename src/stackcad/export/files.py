@@ -65,4 +65,3 @@ def commit(directory: Path, outputs: dict[str, bytes], name: str) -> list[Path]:
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     return [directory / file_name for file_name in outputs]
-

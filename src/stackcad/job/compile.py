@@ -30,7 +30,7 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
         provenance=provenance(),
     )
     job.warnings = warnings
-    job.optimise()  # paths ordered inside every pen, doubled cuts merged (job/order.py)
+    job.optimise()  # paths ordered inside every pen, doubled cuts merged (stackcad.job.order)
     return job
 
 

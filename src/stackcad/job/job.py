@@ -70,7 +70,7 @@ class Job:
 
     # -- checking ---------------------------------------------------------------
     def simulate(self):
-        """Run the process model over the ops; returns an Outcome (see simulate.py)."""
+        """Run the process model over the ops; returns an Outcome (see stackcad.simulate)."""
         from ..simulate import simulate
 
         return simulate(self.sheet_maps, self.ops, self.stages, self.process)
@@ -175,7 +175,7 @@ class Job:
             text = Path(source).read_text(encoding="utf-8")
         return cls.from_dict(json.loads(text))
 
-    # -- laser files (stackcad.pens, stackcad.export) ----------------------------
+    # -- laser files (stackcad.job.pens, stackcad.export) ----------------------------
     def pen_plan(self, machine=None, material=None) -> list:
         """The PenSets of every stage on ``machine`` (profile, name or path; default: the job's)."""
         from ..machine.profiles import as_machine, as_material
@@ -193,14 +193,14 @@ class Job:
 
     def timing(self, machine=None):
         """The estimate per stage and in total, split up, with its lower bound (a
-        ``stackcad.timing.JobTime``; ``machine`` defaults to the job's)."""
+        ``stackcad.job.timing.JobTime``; ``machine`` defaults to the job's)."""
         from .timing import job_time
 
         return job_time(self, machine)
 
     def optimise(self) -> "Job":
         """Order the paths inside every pen for less travel and merge doubled cuts, in place
-        (``stackcad.order``); ``extras`` then record what it saved and the time estimate."""
+        (``stackcad.job.order``); ``extras`` then record what it saved and the time estimate."""
         from .order import optimise
 
         return optimise(self)

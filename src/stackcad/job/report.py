@@ -109,8 +109,8 @@ def report(job, outcome=None) -> str:
 
 
 def time_lines(job) -> list[str]:
-    """The time estimate on the job's machine (stackcad.timing) and what path ordering
-    did (``extras["order"]``, see stackcad.order)."""
+    """The time estimate on the job's machine (stackcad.job.timing) and what path ordering
+    did (``extras["order"]``, see stackcad.job.order)."""
     from ..errors import StackError
     from .timing import job_time
 

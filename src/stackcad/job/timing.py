@@ -14,7 +14,7 @@ A closed path starts and ends at its first point, an open one runs first to last
 The lower bound. Cutting and pierce time do not depend on the order, so the bound is
 their sum plus a bound on travel over every order that keeps the pen order: any
 sequence of each pen's paths, each closed path entered at any vertex, each open path
-run either way (what ``stackcad.order`` chooses from). A path's *points* are its vertices
+run either way (what ``stackcad.job.order`` chooses from). A path's *points* are its vertices
 (closed) or its two ends (open). The runs of a pen set come in *groups* (one pass of one
 pen); within a set, four bounds hold, and the travel bound is the largest:
 

@@ -31,7 +31,6 @@ def touching(parts: list[Part]) -> list[tuple[str, str]]:
     return sorted(pairs)
 
 
-
 def weld_groups(names: list[str], links: list[tuple[str, str]]) -> list[Body]:
     """The connected groups of ``names`` under ``links``, in the order of their first part,
     each named after it (the earliest-added part names the body)."""

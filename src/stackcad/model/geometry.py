@@ -171,5 +171,3 @@ def _close(a: Point2, b: Point2, eps: float = 1e-6) -> bool:
 
 TOUCH = 1e-3
 """Overlap length (mm) or area (mm^2) below which parts do not touch."""
-
-

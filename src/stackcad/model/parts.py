@@ -1,4 +1,5 @@
-"""Sheets, parts and bodies as records, and shapes in: build123d and CadQuery objects, and the colours of an assembly's solids."""
+"""Sheets, parts and bodies as records, and shapes in: build123d and CadQuery objects, and
+the colours of an assembly's solids."""
 
 from __future__ import annotations
 
@@ -12,8 +13,6 @@ from ..errors import (
 
 SheetsLike = Union[int, tuple[int, int]]
 """``1`` is sheet 1 alone; ``(0, 2)`` is sheets 0 to 2 inclusive."""
-
-
 
 
 class StackWarning(UserWarning):
@@ -135,5 +134,3 @@ def as_build123d(shape, name: str | None):
     raise PartError(
         f"part '{name or '?'}': cannot add a {type(shape).__name__}: give a build123d shape or a CadQuery object"
     )
-
-

@@ -150,9 +150,3 @@ def _lines(geom) -> list[LineString]:
         return []
     merged = linemerge(parts)
     return list(merged.geoms) if hasattr(merged, "geoms") else [merged]
-
-
-
-
-
-

@@ -216,4 +216,3 @@ def build_sheet_maps(sheets, parts, bodies, width: float, height: float, toleran
         regions += [Region(None, p) for p in surplus]
         maps.append(SheetMap(sheet.index, sheet.z, sheet.thickness, width, height, regions, edges))
     return maps
-

@@ -474,5 +474,3 @@ class Stack:
         from ..preview import repr_svg
 
         return repr_svg(self)
-
-

@@ -1,4 +1,5 @@
-"""The arrangement of a stage: every boundary between labels, noded into segments, with the labels on each side in every sheet."""
+"""The arrangement of a stage: every boundary between labels, noded into segments, with the
+labels on each side in every sheet."""
 
 from __future__ import annotations
 
@@ -264,5 +265,3 @@ def junctions_of(segments: list[Segment]) -> set[tuple[float, float]]:
         for c in (s.line.coords[0], s.line.coords[-1]):
             count[node_key(c)] = count.get(node_key(c), 0) + 1
     return {k for k, v in count.items() if v != 2}
-
-

@@ -41,5 +41,3 @@ def check_connected(maps: list[SheetMap], bodies: dict[str, list[str]], process:
                 f"sheet {sheet} at {fmt_point(p.x, p.y)} does not overlap the rest in the sheet above or "
                 f"below; move the parts so they overlap, or loosen them"
             )
-
-

@@ -1,4 +1,5 @@
-"""Path geometry for ops: merging segments into paths, kerf offsets, release offsets, interior weld paths, spirals, intervals along a path."""
+"""Path geometry for ops: merging segments into paths, kerf offsets, release offsets,
+interior weld paths, spirals, intervals along a path."""
 
 from __future__ import annotations
 
@@ -35,12 +36,8 @@ def merge_paths(lines: list[LineString], nodes: set) -> list[LineString]:
     return out
 
 
-
-
 def node_key(c) -> tuple[float, float]:
     return (round(c[0], 6), round(c[1], 6))
-
-
 
 
 def is_ring(line: LineString) -> bool:
@@ -189,5 +186,3 @@ def sub_path(path: LineString, a: float, b: float) -> LineString | None:
     first = list(substring(path, a, L).coords)
     second = list(substring(path, 0.0, b - L).coords)
     return LineString(first + second[1:])
-
-

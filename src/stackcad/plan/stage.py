@@ -1,4 +1,5 @@
-"""One stage's plan: which op lays each segment (cut or weld, depth), the welds the design's overlaps need, releases for unwanted fusions, heals for unwanted severs."""
+"""One stage's plan: which op lays each segment (cut or weld, depth), the welds the design's
+overlaps need, releases for unwanted fusions, heals for unwanted severs."""
 
 from __future__ import annotations
 
@@ -327,5 +328,3 @@ def _offset_sign(s: Segment) -> int:
     if b is None and a is not None and a is not VOID:
         return -1
     return 0
-
-

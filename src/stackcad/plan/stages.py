@@ -145,5 +145,3 @@ def _plan_stages(maps: list[SheetMap], process: Process, stages: list[Stage], re
 
 # ----------------------------------------------------------------------------------------
 # geometry helpers
-
-

@@ -178,11 +178,3 @@ def _title(d: Drawing) -> str:
     if len({m.thickness for m in d.sheet_maps}) == 1:
         t = f"{d.sheet_maps[0].thickness:g}"
     return f"{d.name}: {n} sheet{'s' if n != 1 else ''} of {t} mm, {len(d.bodies)} bod{'ies' if len(d.bodies) != 1 else 'y'}"
-
-
-# -- the exploded view ------------------------------------------------------------------
-
-
-# -- the toolpath view ------------------------------------------------------------------
-
-

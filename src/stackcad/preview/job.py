@@ -1,4 +1,5 @@
-"""The job picture: every stage from above, its ops coloured by kind over the bodies' footprints."""
+"""The job picture: every stage from above, its ops coloured by kind over the bodies'
+footprints."""
 
 from __future__ import annotations
 
@@ -106,5 +107,3 @@ class Toolpaths:
         )
         for h, kind in zip(leg.legend_handles, KINDS):
             h.set_gid(f"legend-op-{kind}")
-
-

@@ -1,4 +1,5 @@
-"""The stack picture: the sheets as slabs, assembled or moved apart, seen from the front and above."""
+"""The stack picture: the sheets as slabs, assembled or moved apart, seen from the front and
+above."""
 
 from __future__ import annotations
 
@@ -216,5 +217,3 @@ def _wall_style(face: dict, shade: float) -> dict:
     if face["body"]:
         return {"facecolor": c, "edgecolor": c, "alpha": 1.0, "linewidth": 0.3, "body": 1}
     return {"facecolor": c, "edgecolor": "none", "alpha": 0.3, "linewidth": 0.0, "body": 0}
-
-

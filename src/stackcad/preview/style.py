@@ -118,5 +118,3 @@ def polys(geom) -> list[Polygon]:
     if isinstance(geom, Polygon):
         return [geom]
     return [g for g in getattr(geom, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
-
-

@@ -260,5 +260,3 @@ def invalid_op(op: Op, reason: str, ops: dict[int, Op]) -> Problem:
         INVALID_OP, "error", (), op.sheet, where,
         f"{op.kind} {op.id} in sheet {op.sheet}{near} cannot run: {reason}",
     )
-
-

@@ -271,5 +271,3 @@ def line_parts(geom) -> np.ndarray:
         elif g.geom_type in ("MultiLineString", "GeometryCollection"):
             lines += list(line_parts(g))
     return np.array(lines, dtype=object)
-
-

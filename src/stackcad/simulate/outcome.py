@@ -156,5 +156,3 @@ def sheets_text(sheets) -> str:
     if sheets == list(range(sheets[0], sheets[-1] + 1)):
         return f"sheets {sheets[0]}-{sheets[-1]}"
     return "sheets " + ", ".join(map(str, sheets))
-
-

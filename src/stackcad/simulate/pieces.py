@@ -296,5 +296,3 @@ def _overlapping(strip: Polygon, below: list[int], above: list[int], geoms: np.n
 def _piece_key(piece: Piece):
     x, y = piece.location
     return (piece.is_surplus, piece.bodies, piece.sheets, round(y, 6), round(x, 6))
-
-

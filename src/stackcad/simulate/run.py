@@ -41,5 +41,3 @@ def simulate(
     part = Partition(machine, design, stages[-1].sheets)
     problems += Judge(part, machine, design).problems()
     return Outcome(part.pieces, problems, removed)
-
-

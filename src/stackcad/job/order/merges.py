@@ -1,4 +1,5 @@
-"""Doubled cuts: where two paths of one pen run along the same piece, one gives it up (step 1 of order.py)."""
+"""Doubled cuts: where two paths of one pen run along the same piece, one gives it up (step 1
+of the order package docstring)."""
 
 from __future__ import annotations
 
@@ -201,5 +202,3 @@ def cut_out(points: Sequence[Point], closed: bool, removed: dict[int, list[tuple
     if closed and len(pieces) > 1 and pieces[0][0] == pts[0] and pieces[-1][-1] == pts[0]:
         pieces[0] = pieces.pop() + pieces[0][1:]  # the ring's start was kept: join across it
     return [piece for piece in pieces if sum(math.dist(u, v) for u, v in zip(piece, piece[1:])) > TOL]
-
-

@@ -73,7 +73,7 @@ def order_ops(job: "Job", machine=None, material=None) -> Ordering:
     pens and where pen sets start; the order holds on any machine.
 
     Raises:
-        StackError: the pens cannot express the job (see ``stackcad.pens.pen_plan``).
+        StackError: the pens cannot express the job (see ``stackcad.job.pens.pen_plan``).
     """
     from ...machine.profiles import as_machine
     from ..timing import run_time, travel_mm
@@ -104,12 +104,6 @@ def order_ops(job: "Job", machine=None, material=None) -> Ordering:
     if merged:
         log.info("merged %d doubled cuts (%.3f mm cut once instead of twice)", len(merged), sum(m.length for m in merged))
     return Ordering(ordered, before, after, tuple(merged), tuple(doubled))
-
-
-# -- doubled cuts ----------------------------------------------------------------------
-
-
-# -- precedence ------------------------------------------------------------------------
 
 
 # -- ordering --------------------------------------------------------------------------
@@ -178,5 +172,3 @@ def _order_pen(ops: list[Op], start: Point) -> tuple[list[tuple[Op, int]], list[
     starts = [greedy(paths, start, succ, pred), (given, [0] * n)]
     _, seq, choice = min((Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
     return [(ops[i], choice[i]) for i in seq], [ops[i] for i in given]
-
-

@@ -1,4 +1,5 @@
-"""Precedence inside a pen: inner contours run before the contour that encloses them (step 2 of order.py)."""
+"""Precedence inside a pen: inner contours run before the contour that encloses them (step 2
+of the order package docstring)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,6 @@ import numpy as np
 
 if TYPE_CHECKING:
     from ..job import Job
-
-
 
 
 def enclosures(paths: Sequence[tuple[Sequence[Point], bool]]) -> list[tuple[int, int]]:
@@ -86,5 +85,3 @@ TOL = 1e-5
 
 
 Point = tuple[float, float]
-
-

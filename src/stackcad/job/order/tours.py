@@ -1,4 +1,5 @@
-"""Tours: the order of a pen's paths, greedy nearest neighbour then 2-opt and Or-opt under the precedence (steps 3 and 4 of order.py)."""
+"""Tours: the order of a pen's paths, greedy nearest neighbour then 2-opt and Or-opt under
+the precedence (steps 3 and 4 of the order package docstring)."""
 
 from __future__ import annotations
 
@@ -369,5 +370,3 @@ SMALL = 12
 
 ROUNDS = 4
 """Local search and entry choice alternate at most this many times per pen."""
-
-
