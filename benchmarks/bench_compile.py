@@ -6,7 +6,7 @@ stages, the simulation that checks the plan, path order; the path order's share 
 too). The baseline is build123d alone: ``section`` of all the parts' solids at every
 sheet's mid-height. Best of three.
 
-Run:  /work/venv13/bin/python benchmarks/bench_compile.py
+Run:  .venv/bin/python benchmarks/bench_compile.py
 """
 
 from __future__ import annotations

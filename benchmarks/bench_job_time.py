@@ -7,7 +7,7 @@ job (no welds, releases or heals), so it only bounds what merging and ordering b
 planner's own order of our ops, before ``stackcad.job.order``, is shown as well, so the
 ordering's share is visible. Times are ``stackcad.job.timing`` estimates on the job's machine.
 
-Run:  /work/venv13/bin/python benchmarks/bench_job_time.py
+Run:  .venv/bin/python benchmarks/bench_job_time.py
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ checks) and ``Stack.compile``. The exponent is the least-squares slope of log ti
 parts; 1 is linear. Where it is clearly above 1, the largest size runs again under
 cProfile and the functions that take the time are listed, so the owner can fix them.
 
-Run:  /work/venv13/bin/python benchmarks/bench_scaling.py [sizes...]
+Run:  .venv/bin/python benchmarks/bench_scaling.py [sizes...]
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ and release it outside and, above the level, inside), and columns under a larger
 the top sheet (cut the column, release the overhang's underside, cut the top, heal the
 column's sever in the top sheet). Each case must come out ok.
 
-Run:  /work/venv13/bin/python benchmarks/bench_simulate.py
+Run:  .venv/bin/python benchmarks/bench_simulate.py
 """
 
 from __future__ import annotations

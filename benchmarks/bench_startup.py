@@ -4,7 +4,7 @@ Each command runs in a fresh interpreter (subprocess), best of seven; a bare int
 (``python -c pass``) is the baseline, and ``import build123d`` shows what lazy imports
 spare. DESIGN.md: both must stay fast, so heavy modules load only where they are needed.
 
-Run:  /work/venv13/bin/python benchmarks/bench_startup.py
+Run:  .venv/bin/python benchmarks/bench_startup.py
 """
 
 from __future__ import annotations

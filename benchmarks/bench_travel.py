@@ -8,7 +8,7 @@ the largest of the nearest-move, spanning-tree and chain bounds, groups of up to
 exact optimum, precedence aside, wherever every pen has at most 10 paths: there the ratio
 measures the order alone; elsewhere it measures the order and the bound's slack together.
 
-Run:  /work/venv13/bin/python benchmarks/bench_travel.py
+Run:  .venv/bin/python benchmarks/bench_travel.py
 """
 
 from __future__ import annotations

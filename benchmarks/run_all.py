@@ -1,7 +1,7 @@
 """Every benchmark, one after another, each printing its table; the models are compiled
 once and shared (``common.models``). About 10 minutes, most of it the 1,000-part campus.
 
-Run:  /work/venv13/bin/python benchmarks/run_all.py
+Run:  .venv/bin/python benchmarks/run_all.py
 """
 
 from __future__ import annotations

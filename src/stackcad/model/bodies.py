@@ -4,8 +4,6 @@ sheets, or a shared edge in one sheet) weld unless loosened; forced welds join t
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from shapely import STRtree
 
 from .geometry import TOUCH
@@ -34,6 +32,10 @@ def touching(parts: list[Part]) -> list[tuple[str, str]]:
 def weld_groups(names: list[str], links: list[tuple[str, str]]) -> list[Body]:
     """The connected groups of ``names`` under ``links``, in the order of their first part,
     each named after it (the earliest-added part names the body)."""
+    # scipy.sparse takes a tenth of a second to import: only when bodies are first asked for
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
     index = {n: i for i, n in enumerate(names)}
     a = np.array([index[x] for x, _ in links], dtype=int)
     b = np.array([index[y] for _, y in links], dtype=int)
