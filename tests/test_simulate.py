@@ -205,14 +205,17 @@ def test_circular_pyramid():
 SMALL, LARGE = box(7, 7, 13, 13), box(4, 4, 16, 16)
 
 
-def overhang_ops(heal=True) -> Ops:
-    """A top sheet larger than the base: the base's cut severs the top, which a heal closes."""
+def overhang_ops(heal=True, heal_side="left") -> Ops:
+    """A top sheet larger than the base: the base's cut severs the top, which a heal closes.
+
+    The release outside the base (right of the counterclockwise ring) evaporates the top
+    sheet's sliver there, so the heal bends the sliver inside it (left) over the gap."""
     ops = Ops()
     base = ops.cut(0, rect(7, 7, 13, 13))
     ops.release(base, "right", 1)  # the frame of sheet 0 is welded under the overhang
     ops.cut(1, rect(4, 4, 16, 16))
     if heal:
-        ops.heal(1, rect(7, 7, 13, 13), "right")
+        ops.heal(1, rect(7, 7, 13, 13), heal_side)
     return ops
 
 
@@ -221,6 +224,15 @@ def test_overhang_healed_is_ok_without_warning():
     out = run(maps, overhang_ops())
     assert out.ok and out.problems == [], out.summary()
     assert out.piece_of("h").sheets == (0, 1)
+
+
+def test_a_heal_on_the_released_side_closes_nothing():
+    maps = [sheet(0, ("h", SMALL)), sheet(1, ("h", LARGE))]
+    out = run(maps, overhang_ops(heal_side="right"))
+    assert not out.ok
+    refused = next(p for p in out.errors if p.kind == "invalid op")
+    assert "sliver on the right is gone: release 1 evaporated it" in refused.message
+    assert "split body" in kinds(out)
 
 
 def test_overhang_unhealed_splits_the_body():
@@ -300,7 +312,8 @@ def test_closed_cavity_in_one_stage_traps_its_surplus():
     ops.release(outline, "right", 1)
     hole = ops.cut(1, rect(8, 8, 12, 12, grow=-0.1, ccw=False))  # clockwise: left is outside
     ops.release(hole, "right", 2)  # the lid would hold the cavity's surplus
-    ops.heal(2, rect(8, 8, 12, 12, grow=-0.1, ccw=False), "right")
+    # the release took the lid's sliver inside the hole: the heal bends the one outside it
+    ops.heal(2, rect(8, 8, 12, 12, grow=-0.1, ccw=False), "left")
     out = run(cavity_maps(), ops)
     assert kinds(out) == ["trapped surplus"], out.summary()
     (p,) = out.errors

@@ -186,3 +186,27 @@ def sub_path(path: LineString, a: float, b: float) -> LineString | None:
     first = list(substring(path, a, L).coords)
     second = list(substring(path, 0.0, b - L).coords)
     return LineString(first + second[1:])
+
+
+def release_line(op: Op) -> LineString:
+    """An op's path as a line (a closed path ends where it starts)."""
+    pts = list(op.points) + ([op.points[0]] if op.closed else [])
+    return LineString(pts)
+
+
+def side_points(line: LineString, d: float, stations: int = 5) -> tuple[list[Point], list[Point]]:
+    """Points ``d`` to the left and to the right of ``line``, at ``stations`` places along it
+    (away from its ends, where another path may turn off)."""
+    left, right = [], []
+    L = line.length
+    for k in range(stations):
+        s = L * (k + 0.5) / stations
+        a = line.interpolate(max(s - 1e-3, 0.0))
+        b = line.interpolate(min(s + 1e-3, L))
+        tx, ty = b.x - a.x, b.y - a.y
+        norm = math.hypot(tx, ty) or 1.0
+        nx, ny = -ty / norm, tx / norm
+        m = line.interpolate(s)
+        left.append(Point(m.x + d * nx, m.y + d * ny))
+        right.append(Point(m.x - d * nx, m.y - d * ny))
+    return left, right

@@ -31,7 +31,9 @@ from .paths import (
     merge_paths,
     offset_path,
     parent_note,
+    release_line,
     release_path,
+    side_points,
     spiral_path,
     sub_path,
     weld_path,
@@ -244,7 +246,7 @@ class StagePlanner:
                     releases.append(
                         self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release {side} of op {op.id}")
                     )
-        heals = self._heals(parents, laid_paths, heal_pieces)
+        heals = self._heals(parents, laid_paths, heal_pieces, releases)
         return StagePlan(parents + releases + heals, hints)
 
     def _severed_bodies(self, m: Segment):
@@ -254,7 +256,7 @@ class StagePlanner:
             if a == b and a is not None and a is not VOID and j not in m.required:
                 yield j, a
 
-    def _heals(self, parents: list[Op], paths: list[LineString], pieces) -> list[Op]:
+    def _heals(self, parents: list[Op], paths: list[LineString], pieces, releases: list[Op]) -> list[Op]:
         by_parent: dict[int, list[LineString]] = {}
         for line, pi in pieces:
             by_parent.setdefault(pi, []).append(line)
@@ -267,6 +269,7 @@ class StagePlanner:
                 if piece is None or piece.length < 1e-6:
                     continue
                 closed = abs((b - a) - path.length) < 1e-6 and is_ring(path)
+                side = self._heal_side(piece, releases)
                 pts = list(piece.coords)
                 if closed:
                     pts = pts[:-1]
@@ -278,13 +281,33 @@ class StagePlanner:
                         self.top,
                         [(round(x, 6), round(y, 6)) for x, y in pts],
                         closed=closed,
-                        side="left",
+                        side=side,
                         parent=parents[pi].id,
-                        note=f"heal sheet {self.top} along op {parents[pi].id}",
+                        note=f"heal sheet {self.top} along op {parents[pi].id}, sliver on its {side}",
                     )
                 )
                 self.next_id += 1
         return out
+
+    def _heal_side(self, piece: LineString, releases: list[Op]) -> str:
+        """The side of ``piece`` where the top sheet's sliver is intact (PROCESS.md, heal): the
+        healed body's material within the heal offset, with no release running through it.
+
+        Chosen from the geometry, never a fixed side: which side is "left" depends on the
+        direction the path runs, and a mirrored design runs every circle the other way.
+        """
+        h = self.process.heal_offset
+        release_lines = [release_line(r) for r in releases]
+        near = STRtree(release_lines) if release_lines else None
+        scores = {}
+        for side, points in zip(("left", "right"), side_points(piece, h / 2)):
+            labels = {self.arrangement.label(self.top, p) for p in points}
+            intact = len(labels) == 1 and None not in labels and VOID not in labels
+            if intact and near is not None:
+                hits = near.query(points, predicate="dwithin", distance=h / 2 - 1e-3)
+                intact = len(hits[0]) == 0
+            scores[side] = intact
+        return "right" if scores["right"] and not scores["left"] else "left"
 
     def _op(self, kind: str, sheet: int, path: LineString, side=None, parent=None, note="") -> Op:
         pts = list(path.coords)

@@ -11,7 +11,9 @@ planner, only the rules:
 - A fusion is a thin *strip* next to its path on one side at one interface. It joins the
   cells of the two sheets whose parts inside the strip overlap. A release takes its
   parent's strips away on its side, from interface ``m-1`` up.
-- A heal erases the sever lines of its sheet (the top one) inside its zone.
+- A heal erases the sever lines of its sheet (the top one) inside its zone, if it has its
+  sliver: where a release evaporated the material on its side, it closes nothing and is
+  refused as an invalid op.
 - Pieces are the connected components of cells joined by strips. Between stages the user
   lifts out every surplus piece that nothing lies on; its material is void from then on.
 

@@ -81,6 +81,7 @@ class Machine:
         self.void: dict[int, list[Polygon]] = defaultdict(list)
         self.ran: dict[int, Op] = {}
         self.reach: dict[int, range] = {}  # sheets each cut or weld went through
+        self.evaporated: dict[int, list[tuple[int, LineString]]] = defaultdict(list)  # release lines per sheet
 
     def run(self, op: Op, stage: Stage) -> str | None:
         """Apply ``op`` in ``stage``; if it cannot run, return why instead."""
@@ -117,6 +118,7 @@ class Machine:
         if len(op.points) >= 2:
             line = _path(op)
             for sheet in range(op.sheet, top + 1):
+                self.evaporated[sheet].append((op.id, line))
                 if sheet not in self.reach[op.parent]:
                     self.severs[sheet].append((op.id, line))
             # Mitred, so that at a corner the zone still reaches the parent's strip.
@@ -160,6 +162,22 @@ class Machine:
             )
         if op.kind == "release":
             return self._release_refusal(op)
+        if op.kind == "heal":
+            return self._heal_refusal(op)
+        return None
+
+    def _heal_refusal(self, op: Op) -> str | None:
+        """A heal needs its sliver (PROCESS.md): sheet material on its side, within the heal
+        offset, that no release has evaporated. Where a release took it, the heal's cut and
+        defocused pass close nothing."""
+        d = self.process.heal_offset / 2
+        samples = _side_samples(_path(op), op.side, d)
+        for release_id, line in self.evaporated[op.sheet]:
+            if any(line.distance(p) < d - 1e-3 for p in samples):
+                return (
+                    f"its sliver on the {op.side} is gone: release {release_id} evaporated it, so the "
+                    f"heal has nothing to bend over the gap; heal from the other side"
+                )
         return None
 
     def _release_refusal(self, op: Op) -> str | None:
@@ -271,3 +289,18 @@ def line_parts(geom) -> np.ndarray:
         elif g.geom_type in ("MultiLineString", "GeometryCollection"):
             lines += list(line_parts(g))
     return np.array(lines, dtype=object)
+
+
+def _side_samples(line: LineString, side: str, d: float, stations: int = 5) -> list[Point]:
+    """Points ``d`` to ``side`` of ``line`` at ``stations`` places along it, away from its ends."""
+    sign = 1.0 if side == "left" else -1.0
+    out = []
+    for k in range(stations):
+        s = line.length * (k + 0.5) / stations
+        a = line.interpolate(max(s - 1e-3, 0.0))
+        b = line.interpolate(min(s + 1e-3, line.length))
+        tx, ty = b.x - a.x, b.y - a.y
+        norm = float(np.hypot(tx, ty)) or 1.0
+        m = line.interpolate(s)
+        out.append(Point(m.x - sign * d * ty / norm, m.y + sign * d * tx / norm))
+    return out

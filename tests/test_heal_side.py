@@ -1,0 +1,93 @@
+"""Heals bend the intact sliver over the gap (PROCESS.md, heal): the planner picks the side
+from the geometry, and the simulator refuses a heal whose sliver a release evaporated.
+
+The symmetry test is the one that would have caught heals on a fixed side: mirroring a
+design runs every circle the other way round, so a fixed "left" lands on the other side.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import runpy
+from pathlib import Path
+
+import pytest
+from shapely import affinity
+
+from stackcad.job import Job
+from stackcad.model.sheetmap import Region, SheetMap
+from stackcad.plan import plan
+from stackcad.simulate import simulate
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _job(name: str) -> Job:
+    return runpy.run_path(str(EXAMPLES / f"{name}.py"))["stack"].compile()
+
+
+@pytest.fixture(scope="module")
+def jobs() -> dict[str, Job]:
+    return {name: _job(name) for name in ("scissors", "pinball", "robot", "horse")}
+
+
+def _flip(op):
+    return dataclasses.replace(op, side={"left": "right", "right": "left"}[op.side])
+
+
+@pytest.mark.parametrize("name", ["scissors", "pinball", "robot"])
+def test_every_heal_is_on_its_intact_side(jobs, name):
+    job = jobs[name]
+    heals = [op for op in job.ops if op.kind == "heal"]
+    assert heals and job.verify().ok
+    for heal in heals:
+        flipped = [_flip(op) if op.id == heal.id else op for op in job.ops]
+        outcome = simulate(job.sheet_maps, flipped, job.stages, job.process)
+        assert not outcome.ok, f"{name}: heal {heal.id} on its other side still verifies"
+
+
+def test_pinball_flipper_covers_heal_inside_their_axle_circle(jobs):
+    """Weld r 2.0, release r 2.2 outside it: the heal cut goes inside (r 1.6), where the
+    cover is intact; outside, the gap would be 0.6 mm with nothing to bridge it."""
+    job = jobs["pinball"]
+    for heal in (op for op in job.ops if op.kind == "heal"):
+        outcome = simulate(job.sheet_maps, [_flip(op) if op is heal else op for op in job.ops], job.stages)
+        assert any("sliver" in p.message and "release" in p.message for p in outcome.errors)
+
+
+def _transform(maps: list[SheetMap], turn: int, mirror: bool) -> list[SheetMap]:
+    """The design turned ``turn`` quarter turns about the work area's centre, then mirrored in x."""
+    out = []
+    for m in maps:
+        w, h = (m.height, m.width) if turn % 2 else (m.width, m.height)
+
+        def move(poly, m=m, w=w, h=h):
+            g = affinity.rotate(poly, 90 * turn, origin=(m.width / 2, m.height / 2))
+            g = affinity.translate(g, (w - m.width) / 2, (h - m.height) / 2)
+            return affinity.scale(g, -1, 1, origin=(w / 2, h / 2)) if mirror else g
+
+        regions = [Region(r.label, move(r.polygon)) for r in m.regions]
+        out.append(SheetMap(m.index, m.z, m.thickness, w, h, regions))
+    return out
+
+
+ORIENTATIONS = [(turn, mirror) for mirror in (False, True) for turn in range(4)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["scissors", "pinball", "robot", "horse"])
+def test_mirrored_and_turned_designs_plan_the_same(jobs, name):
+    job = jobs[name]
+    counts = seconds = None
+    for turn, mirror in ORIENTATIONS:
+        where = f"{name} turned {90 * turn} degrees{', mirrored' if mirror else ''}"
+        maps = _transform(job.sheet_maps, turn, mirror)
+        ops, stages, _ = plan(maps, job.process)
+        outcome = simulate(maps, ops, stages, job.process)
+        assert outcome.ok, f"{where}: {outcome.summary()}"
+        kinds = sorted(op.kind for op in ops)
+        assert counts is None or kinds == counts, f"{where}: {kinds} != {counts}"
+        turned = Job(name, maps, job.bodies, stages, ops, job.process, job.material, job.machine).optimise()
+        t = turned.estimate()
+        assert seconds is None or t == pytest.approx(seconds, rel=0.01), f"{where}: {t:.1f} s, not {seconds:.1f} s"
+        counts, seconds = kinds, t
