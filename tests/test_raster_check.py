@@ -174,8 +174,12 @@ def check(rects, labels, ops: Ops):
     top = len(rects) - 1
     maps = design(rects, labels)
     outcome = simulate(maps, ops.ops, one_stage(len(rects)))
-    assert not [p for p in outcome.problems if p.kind == "invalid op"], outcome.summary()
-    vector, raster = vector_partition(maps, outcome), raster_partition(rects, ops.ops, top)
+    # random heals may land on the side a release evaporated: refused, they close nothing
+    refused = [p for p in outcome.problems if p.kind == "invalid op"]
+    assert all("sliver" in p.message and p.message.startswith("heal ") for p in refused), outcome.summary()
+    dropped = {int(p.message.split()[1]) for p in refused}
+    kept = [op for op in ops.ops if op.id not in dropped]
+    vector, raster = vector_partition(maps, outcome), raster_partition(rects, kept, top)
     assert vector == raster, (
         f"\nvector {sorted(map(sorted, vector))}\nraster {sorted(map(sorted, raster))}\n{outcome}"
     )

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..machine.profiles import load_machine, load_material
+from ..errors import ProfileError
+from ..machine.profiles import Material, load_machine, load_material, material_for
 from ..plan import check_connected, plan
 from .job import Job
 from .provenance import provenance
@@ -13,8 +14,8 @@ from .provenance import provenance
 
 def compile_stack(stack, material=None, machine=None, stages="auto", **options) -> Job:
     """Compile a Stack into a Job. See ``Stack.compile``."""
-    process, material_name, machine_name = _settings(material, machine)
     maps = stack.sheet_maps()
+    process, material_name, machine_name = _settings(material, machine, maps[-1].thickness)
     bodies = {b.name: list(b.parts) for b in stack.bodies}
     check_connected(maps, bodies, process)
     ops, stage_list, warnings = plan(maps, process, stages=stages, requests=stack.weld_requests(process), **options)
@@ -34,8 +35,14 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
     return job
 
 
-def _settings(material, machine):
-    """The material's process numbers and how to find both profiles again (name, or path)."""
+def _settings(material, machine, top: float):
+    """The material's process numbers and how to find both profiles again (name, or path).
+
+    The material follows the sheets: its single-sheet speed ``S_1`` is for the sheet a cut
+    enters first, the top one; lower sheets enter through the speed model's recursion with
+    their own thickness (PROCESS.md, Settings). With no material given, the shipped profile
+    of the top sheet's thickness is taken.
+    """
 
     def ref(given, profile) -> str:
         # a user's own file is recorded by path, so job.save() and pens can reload it
@@ -43,6 +50,17 @@ def _settings(material, machine):
             return str(Path(given).resolve())
         return profile.name
 
-    mat = load_material(material or "default")
+    mat = material_for(top) if material is None else load_material(material)
+    _check_thickness(mat, top)
     mach = load_machine(machine or "default")
     return mat.process, ref(material, mat), ref(machine, mach)
+
+
+def _check_thickness(material: Material, top: float) -> None:
+    if not material.fits(top):
+        raise ProfileError(
+            f"material {material.name} is for {material.thickness:g} mm sheets (+- "
+            f"{material.thickness_tolerance:g} mm) but the top sheet is {top:g} mm thick: its speeds "
+            f"would cut {'too deep' if top < material.thickness else 'too shallow'}; give material= a "
+            f"profile for {top:g} mm sheets, or leave it out to take the shipped one"
+        )

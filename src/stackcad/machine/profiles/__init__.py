@@ -28,6 +28,7 @@ __all__ = [
     "LasDialect",
     "Machine",
     "Material",
+    "material_for",
     "as_machine",
     "as_material",
     "load_machine",
@@ -60,6 +61,24 @@ def load_material(name_or_path: str | Path = DEFAULT_MATERIAL) -> Material:
             file (the message names the file and the key).
     """
     return _load("materials", name_or_path, DEFAULT_MATERIAL, Material.from_table)
+
+
+def material_for(thickness: float) -> Material:
+    """The shipped material profile for sheets ``thickness`` mm thick (the nearest nominal
+    thickness within its tolerance).
+
+    Raises:
+        ProfileError: no shipped profile is for that thickness (the message lists them).
+    """
+    shipped = [load_material(name) for name in materials()]
+    fitting = [m for m in shipped if m.fits(thickness)]
+    if not fitting:
+        listed = ", ".join(f"{m.name} ({m.thickness:g} +- {m.thickness_tolerance:g} mm)" for m in shipped)
+        raise ProfileError(
+            f"no shipped material profile is for {thickness:g} mm sheets (shipped: {listed}): give "
+            f"material= a profile of your own for that thickness (docs/profiles.md, docs/calibration.md)"
+        )
+    return min(fitting, key=lambda m: (abs(m.thickness - thickness), m.name))
 
 
 def load_machine(name_or_path: str | Path = DEFAULT_MACHINE) -> Machine:

@@ -42,6 +42,8 @@ class Material:
         name: profile name, e.g. ``"acrylic-3mm"``.
         description: one line for people.
         thickness: nominal sheet thickness, mm.
+        thickness_tolerance: how far a sheet may be from ``thickness`` (mm) and still be cut
+            with this profile's speeds.
         speed: the speed model (``S_1``, ``a``, ``b``, measured weld speeds).
         kerf: width of material a cut removes, mm.
         power: laser power for cuts, welds and releases, percent (PROCESS.md fixes 100).
@@ -77,6 +79,11 @@ class Material:
     calibrated: bool
     note: str
     source: str
+    thickness_tolerance: float = 0.3
+
+    def fits(self, thickness: float) -> bool:
+        """Whether a sheet ``thickness`` mm thick is cut with this profile's speeds."""
+        return abs(thickness - self.thickness) <= self.thickness_tolerance + 1e-9
 
     @property
     def process(self) -> Process:
@@ -137,6 +144,7 @@ class Material:
             calibrated=top.boolean("calibrated"),
             note=top.string("note", ""),
             source=source,
+            thickness_tolerance=top.number("thickness_tolerance", 0.3, above=0.0),
         )
         for table in (speed_t, weld_t, release_t, heal_t, limits_t, air_t, top):
             table.finish()

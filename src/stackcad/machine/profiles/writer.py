@@ -35,6 +35,7 @@ def material_toml(material: Material, header: Iterable[str] = ()) -> str:
         _kv("name", _str(material.name)),
         _kv("description", _str(material.description)),
         _kv("thickness", _num(material.thickness), "mm, nominal"),
+        _kv("thickness_tolerance", _num(material.thickness_tolerance), "mm a sheet may differ from it"),
         _kv("calibrated", _bool(material.calibrated)),
         _kv("note", _str(material.note)),
         _kv("kerf", _num(material.kerf), "mm of material a cut removes"),
