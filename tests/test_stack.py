@@ -69,8 +69,11 @@ def test_thin_sheet_warns_but_builds():
     assert stack.part("thin").sheets == range(1, 2)
 
 
-def test_tall_stack_warns_but_builds():
-    with pytest.warns(StackWarning, match=r"25\.0 mm tall.*split the job into stages"):
+def test_tall_stack_builds_without_a_warning():
+    """Compile splits a stack taller than one op can cut into stages (test_depth_limit.py),
+    so there is nothing for the user to do about its height."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
         stack = Stack(sheets=5, thickness=5)
     assert stack.height_mm == 25
 

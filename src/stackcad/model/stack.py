@@ -114,13 +114,6 @@ class Stack:
                     StackWarning,
                     stacklevel=2,
                 )
-        if z > process.max_stack_height:
-            warnings.warn(
-                f"the stack is {z:.1f} mm tall: above {process.max_stack_height} mm welds bubble (paper); "
-                f"split the job into stages",
-                StackWarning,
-                stacklevel=2,
-            )
         self._parts: dict[str, Part] = {}
         self._by_id: dict[int, str] = {}
         self._loose: set[frozenset[str]] = set()

@@ -35,6 +35,12 @@ def plan(
         raise PlanError(f"stages must be 'auto', 'incremental' or a list of sheet groups, got {stages!r}")
     fixed = stages != "auto"
     reasons: dict[int, str] = {}
+    if fixed:
+        _check_depth(maps, process, breaks)
+    else:
+        deep = _depth_breaks(maps, process)
+        breaks |= set(deep)
+        reasons.update(deep)
     for _ in range((max_rounds or n) + 1):
         stage_list = _stages(breaks, n, reasons)
         ops, hints = _plan_stages(maps, process, stage_list, requests)
@@ -77,6 +83,46 @@ def _one_more_break(maps, process, breaks: set[int], reasons: dict, requests) ->
         if not [h for h in hints if h.sheet not in breaks | {candidate}] and simulate(maps, ops, stage_list, process).ok:
             return candidate
     return None
+
+
+def _deepest(maps: list[SheetMap], process: Process, lo: int, top: int) -> float:
+    """The most material one op of a stage adding sheets ``lo..top`` goes through (mm): a cut
+    through them all, or a weld that also melts ``weld_depth`` into the sheet below."""
+    below = process.weld_depth * maps[lo - 1].thickness if lo > 0 else 0.0
+    return sum(m.thickness for m in maps[lo : top + 1]) + below
+
+
+def _depth_breaks(maps: list[SheetMap], process: Process) -> dict[int, str]:
+    """Stage breaks that keep every op within the deepest cut (PROCESS.md: bubbles beyond;
+    the paper feeds taller objects in increments), each with its reason."""
+    limit, out, lo = process.max_stack_height, {}, 0
+    for top in range(len(maps)):
+        if _deepest(maps, process, top, top) > limit + 1e-9:
+            raise PlanError(
+                f"sheet {top} is {maps[top].thickness:g} mm thick: one op cannot go deeper than "
+                f"{limit:g} mm (welds bubble beyond); use thinner sheets"
+            )
+        if top > lo and _deepest(maps, process, lo, top) > limit + 1e-9:
+            out[top - 1] = (
+                f"a cut through sheets {lo}-{top} would go {_deepest(maps, process, lo, top):.1f} mm deep, more "
+                f"than the {limit:g} mm one op can cut"
+            )
+            lo = top
+    return out
+
+
+def _check_depth(maps: list[SheetMap], process: Process, breaks: set[int]) -> None:
+    """Refuse explicit stages whose ops would cut deeper than the process allows."""
+    lo = 0
+    for top in sorted(breaks) + [len(maps) - 1]:
+        depth = _deepest(maps, process, lo, top)
+        if depth > process.max_stack_height + 1e-9:
+            raise PlanError(
+                f"the stage adding sheets {lo}-{top} would cut {depth:.1f} mm deep, more than the "
+                f"{process.max_stack_height:g} mm one op can cut (welds bubble beyond): add a stage break "
+                f"inside it, or use stages='auto'"
+            )
+        lo = top + 1
 
 
 def _breaks_from(groups, n: int) -> set[int]:
