@@ -260,6 +260,7 @@ class StagePlanner:
         by_parent: dict[int, list[LineString]] = {}
         for line, pi in pieces:
             by_parent.setdefault(pi, []).append(line)
+        near = STRtree([release_line(r) for r in releases]) if releases else None
         out = []
         for pi in sorted(by_parent):
             path = paths[pi]
@@ -269,7 +270,7 @@ class StagePlanner:
                 if piece is None or piece.length < 1e-6:
                     continue
                 closed = abs((b - a) - path.length) < 1e-6 and is_ring(path)
-                side = self._heal_side(piece, releases)
+                side = self._heal_side(piece, near)
                 pts = list(piece.coords)
                 if closed:
                     pts = pts[:-1]
@@ -289,16 +290,15 @@ class StagePlanner:
                 self.next_id += 1
         return out
 
-    def _heal_side(self, piece: LineString, releases: list[Op]) -> str:
+    def _heal_side(self, piece: LineString, near: STRtree | None) -> str:
         """The side of ``piece`` where the top sheet's sliver is intact (PROCESS.md, heal): the
         healed body's material within the heal offset, with no release running through it.
 
         Chosen from the geometry, never a fixed side: which side is "left" depends on the
         direction the path runs, and a mirrored design runs every circle the other way.
+        ``near`` indexes the stage's release paths.
         """
         h = self.process.heal_offset
-        release_lines = [release_line(r) for r in releases]
-        near = STRtree(release_lines) if release_lines else None
         scores = {}
         for side, points in zip(("left", "right"), side_points(piece, h / 2)):
             labels = {self.arrangement.label(self.top, p) for p in points}
