@@ -198,8 +198,12 @@ def test_spiral_weld_in_the_axle(scissors):
         assert ((x - 112) ** 2 + (y - 25) ** 2) ** 0.5 <= 3.5 + 1e-6
     # a 1 mm pitch spiral out to r = 3.5 is about pi r^2 / pitch long
     assert spiral.length == pytest.approx(3.14159 * 3.5**2, rel=0.15)
-    # the top sheet over it (the cover) is healed along it
-    assert any(op.kind == "heal" and op.parent == spiral.id and op.sheet == 2 for op in job.ops)
+    # the paper cuts the spiral through its axle and the cover on purpose: declared, never
+    # healed (a heal's defocused pass would come within a kerf of the turning blade)
+    assert spiral.declared_sever
+    assert not any(op.kind == "heal" and op.parent == spiral.id for op in job.ops)
+    declared = job.verify().declared
+    assert {p.sheet for p in declared} == {1, 2} and all(f"weld {spiral.id} cuts" in p.message for p in declared)
 
 
 def test_weld_strength_adds_weld_length(scissors):

@@ -246,19 +246,33 @@ def test_overhang_unhealed_splits_the_body():
     assert PLACE.search(sever.message)
 
 
-def test_unwanted_sever_that_leaves_the_body_whole_is_a_warning():
+def test_unwanted_sever_that_leaves_the_body_whole_is_a_crack_and_fails():
+    """PROCESS.md (corrected): the object would come out cracked, so verify fails."""
     maps = [sheet(0, ("h", LARGE)), sheet(1, ("h", LARGE))]
     ops = Ops()
     outline = ops.cut(0, rect(4, 4, 16, 16))
     ops.release(outline, "right", 1)
     ops.cut(0, [(6, 10), (14, 10)], closed=False)  # dangling: cuts sheet 1 but nothing out
     out = run(maps, ops)
-    assert out.ok and kinds(out) == ["unwanted sever"] * 2  # sheet 0 and sheet 1
-    for w, s in zip(out.warnings, (0, 1)):
-        assert w.severity == "warning" and w.sheet == s and w.bodies == ("h",)
-        assert f"cut 2 severs body 'h' in sheet {s} along 8.0 mm near (10.5, 10.0)" in w.message
+    assert not out.ok and kinds(out) == ["unwanted sever"] * 2  # sheet 0 and sheet 1
+    for e, s in zip(out.errors, (0, 1)):
+        assert e.severity == "error" and e.sheet == s and e.bodies == ("h",)
+        assert f"cut 2 severs body 'h' in sheet {s} along 8.0 mm near (10.5, 10.0) and leaves it cracked" in e.message
     ops.heal(1, [(6, 10), (14, 10)], "left", closed=False)
-    assert [p.sheet for p in run(maps, ops).warnings] == [0]
+    assert [p.sheet for p in run(maps, ops).errors] == [0]
+
+
+def test_a_declared_sever_is_listed_not_failed():
+    maps = [sheet(0, ("h", LARGE)), sheet(1, ("h", LARGE))]
+    ops = Ops()
+    outline = ops.cut(0, rect(4, 4, 16, 16))
+    ops.release(outline, "right", 1)
+    weld = ops.add("weld", 1, [(6, 10), (14, 10)], False, None)
+    ops.ops[weld].declared_sever = True  # an interior weld: cuts sheet 1 on purpose
+    out = run(maps, ops)
+    assert out.ok and kinds(out) == ["declared sever"]
+    (d,) = out.declared
+    assert d.sheet == 1 and "weld 2 cuts body 'h' in sheet 1 along 8.0 mm" in d.message and "on purpose" in d.message
 
 
 def test_heal_below_the_top_is_invalid():

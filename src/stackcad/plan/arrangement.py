@@ -47,6 +47,7 @@ class Segment:
     left: tuple  # label per sheet (index = sheet), left of the line's direction
     right: tuple
     weld_at: int | None = None  # upper sheet of an interior weld laid along it
+    spiral: bool = False  # that interior weld is a spiral (an axle's): never healed
     near_left: tuple = ()  # per sheet: every label within a fusion's reach on the left
     near_right: tuple = ()
     shifted_left: tuple = ()  # near_left, reaching half a kerf across the line (see fusion_sets)
@@ -126,7 +127,7 @@ def oriented(s: Segment) -> Segment:
     a, b = s.left[k], s.right[k]
     flip = (a is None and b is not None) or (a is not None and b is not None and a is not VOID and b is not VOID and str(b) < str(a))
     if flip:
-        return Segment(LineString(list(s.line.coords)[::-1]), s.right, s.left, s.weld_at)
+        return Segment(LineString(list(s.line.coords)[::-1]), s.right, s.left, s.weld_at, s.spiral)
     return s
 
 
@@ -164,27 +165,29 @@ class Arrangement:
         return lab
 
     # -- the arrangement ----------------------------------------------------------
-    def segments(self, weld_lines: list[tuple[LineString, int]]) -> list[Segment]:
+    def segments(self, weld_lines: list[tuple]) -> list[Segment]:
+        """The stage's boundaries and ``weld_lines`` ((line, upper sheet) or (line, upper sheet,
+        "spiral")) noded into segments, each with its labels."""
         lines = []
         for i in range(self.first_new, self.top + 1):
             for b in self.maps[i].boundaries():
                 lines.extend(b.geometry.geoms)
-        lines += [ln for ln, _ in weld_lines]
+        lines += [w[0] for w in weld_lines]
         if not lines:
             return []
         noded = shapely.set_precision(unary_union([shapely.set_precision(ln, GRID) for ln in lines]), GRID)
         pieces = [g for g in getattr(noded, "geoms", [noded]) if g.length > 1e-9]
-        weld_tree = STRtree([ln for ln, _ in weld_lines]) if weld_lines else None
+        weld_tree = STRtree([w[0] for w in weld_lines]) if weld_lines else None
         segments = []
         for piece in pieces:
             mid, lp, rp = samples(piece)
             left = tuple(self.label(i, lp) for i in self.sheets)
             right = tuple(self.label(i, rp) for i in self.sheets)
-            weld_at = None
+            weld_at, spiral = None, False
             if weld_tree is not None:
                 for j in weld_tree.query(mid, predicate="dwithin", distance=1e-4):
-                    weld_at = weld_lines[int(j)][1]
-            seg = Segment(piece, left, right, weld_at)
+                    weld_at, spiral = weld_lines[int(j)][1], len(weld_lines[int(j)]) > 2
+            seg = Segment(piece, left, right, weld_at, spiral)
             if not seg.required and weld_at is None:
                 continue  # a boundary of an old sheet only, or between surplus and void
             segments.append(oriented(seg))

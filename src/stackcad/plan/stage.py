@@ -182,7 +182,7 @@ class StagePlanner:
         self.segments = segments
         return self.emit(segments)
 
-    def spirals(self, segments: list[Segment]) -> list[tuple[LineString, int]]:
+    def spirals(self, segments: list[Segment]) -> list[tuple[LineString, int, str]]:
         """Spiral welds for the welds asked for: always with ``spiral``, else where too short."""
         out = []
         for req in self.requests:
@@ -191,7 +191,7 @@ class StagePlanner:
                 continue
             line = spiral_path(req.region, req.min_length - have if not req.spiral else 0.0, self.process)
             if line is not None:
-                out.append((line, req.interface + 1))
+                out.append((line, req.interface + 1, "spiral"))
         return out
 
     def weld_length(self, segments: list[Segment], req: WeldRequest) -> float:
@@ -208,7 +208,10 @@ class StagePlanner:
         """Merge segments into ops: parents (deepest first, inner before outer), releases, heals."""
         groups: dict[tuple, list[Segment]] = {}
         for s in segments:
-            key = (s.kind, s.k, _offset_sign(s), self.lowest_unwanted(s, "left"), self.lowest_unwanted(s, "right"))
+            key = (
+                s.kind, s.k, _offset_sign(s), self.lowest_unwanted(s, "left"), self.lowest_unwanted(s, "right"),
+                _interior(s),
+            )
             groups.setdefault(key, []).append(s)
         nodes = junctions_of(segments)
         paths = [(key, path) for key, members in groups.items() for path in merge_paths([m.line for m in members], nodes)]
@@ -217,17 +220,22 @@ class StagePlanner:
         trees: dict[tuple, STRtree] = {}
         parents, laid_paths, releases, hints, heal_pieces = [], [], [], [], []
         for key, path in paths:
-            kind, k, sign, ul, ur = key
+            kind, k, sign, ul, ur, interior = key
             laid = offset_path(path, sign * half, nodes) if sign else path
-            op = self._op(kind, k, laid, note=parent_note(kind, k))
+            op = self._op(kind, k, laid, note=parent_note(kind, k) + (" (interior, declared sever)" if interior else ""))
+            op.declared_sever = interior is not None
             parents.append(op)
             laid_paths.append(laid)
+            if interior == "spiral":
+                # the paper's spiral cuts its axle on purpose; a heal's defocused pass there
+                # would come within a kerf of the parts turning on the axle
+                continue
             members = segments_of(path, groups[key], trees, key)
             for m in members:
                 for j, body in self._severed_bodies(m):
                     if j == self.top:
                         heal_pieces.append((m.line, len(parents) - 1))
-                    elif m.weld_at is None:  # an interior weld is open: it weakens, never splits
+                    elif not interior:  # an interior weld below the top is a declared sever
                         mid = m.line.interpolate(0.5, normalized=True)
                         hints.append(
                             Hint(
@@ -343,9 +351,17 @@ def fusion_kind(lower: frozenset, upper: frozenset) -> str:
     return "unwanted"
 
 
+def _interior(s: Segment) -> str | None:
+    """"spiral" or "ring" for an interior weld (laid inside a body's overlap, on no boundary
+    of the design), else None."""
+    if s.kind == "weld" and s.weld_at is not None and not s.required:
+        return "spiral" if s.spiral else "ring"
+    return None
+
+
 def _offset_sign(s: Segment) -> int:
     """-1: move right (surplus is right of an oriented segment in sheet k), 0: stay on the line."""
-    if s.kind == "weld" and s.weld_at is not None and not s.required:
+    if _interior(s):
         return 0
     a, b = s.left[s.k], s.right[s.k]
     if b is None and a is not None and a is not VOID:

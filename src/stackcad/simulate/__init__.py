@@ -35,6 +35,7 @@ Where PROCESS.md leaves room, these are the readings:
 from __future__ import annotations
 
 from .outcome import (
+    DECLARED_SEVER,
     INVALID_OP,
     PROBLEM_KINDS,
     SPLIT_BODY,
@@ -49,5 +50,5 @@ from .run import simulate
 
 __all__ = [
     "simulate", "Outcome", "Piece", "Problem",
-    "PROBLEM_KINDS", "SPLIT_BODY", "STUCK", "TRAPPED", "UNWANTED_SEVER", "INVALID_OP",
+    "PROBLEM_KINDS", "SPLIT_BODY", "STUCK", "TRAPPED", "UNWANTED_SEVER", "INVALID_OP", "DECLARED_SEVER",
 ]

@@ -13,6 +13,7 @@ from ..errors import fmt_point
 from ..process.ops import Op
 from .machine import NEAR, TINY, Fusion, Machine
 from .outcome import (
+    DECLARED_SEVER,
     INVALID_OP,
     SPLIT_BODY,
     STUCK,
@@ -184,12 +185,18 @@ class Judge:
         op = self.machine.ran[op_id]
         bodies = tuple(sorted(g["bodies"]))
         x, y = g["at"]
-        apart = " and cuts it apart" if g["splits"] else ""
+        where = f"{names(bodies)} in sheet {sheet} along {g['length']:.1f} mm near {fmt_point(x, y)}"
+        if op.declared_sever and not g["splits"]:
+            return Problem(
+                DECLARED_SEVER, "declared", bodies, sheet, (x, y),
+                f"{op.kind} {op.id} cuts {where} on purpose (an interior weld)",
+            )
+        # PROCESS.md: a crack fails even where the body stays in one piece
+        how = "and cuts it apart" if g["splits"] else "and leaves it cracked"
         return Problem(
-            UNWANTED_SEVER, "error" if g["splits"] else "warning", bodies, sheet, (x, y),
-            f"{op.kind} {op.id} severs {names(bodies)} in sheet {sheet} along "
-            f"{g['length']:.1f} mm near {fmt_point(x, y)}{apart}; heal it with sheet {sheet} "
-            f"on top, or cut at another depth or stage",
+            UNWANTED_SEVER, "error", bodies, sheet, (x, y),
+            f"{op.kind} {op.id} severs {where} {how}; heal it with sheet {sheet} on top, or cut at "
+            f"another depth or stage",
         )
 
 

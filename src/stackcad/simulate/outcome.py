@@ -23,7 +23,8 @@ UNWANTED_SEVER = "unwanted sever"
 INVALID_OP = "invalid op"
 
 
-PROBLEM_KINDS = (SPLIT_BODY, STUCK, TRAPPED, UNWANTED_SEVER, INVALID_OP)
+DECLARED_SEVER = "declared sever"
+PROBLEM_KINDS = (SPLIT_BODY, STUCK, TRAPPED, UNWANTED_SEVER, INVALID_OP, DECLARED_SEVER)
 
 
 @dataclass
@@ -104,6 +105,11 @@ class Outcome:
     @property
     def warnings(self) -> list[Problem]:
         return [p for p in self.problems if p.severity == "warning"]
+
+    @property
+    def declared(self) -> list[Problem]:
+        """Severs through a body that the plan makes on purpose (an interior weld's cut)."""
+        return [p for p in self.problems if p.severity == "declared"]
 
     def pieces_of(self, body: str) -> list[Piece]:
         return [p for p in self.pieces if body in p.bodies]
