@@ -124,10 +124,11 @@ def test_las_settings_by_hand(out):
     for key in ("PenPowers", "PenSpeedsCips", "PenRates", "PenKHz", "PenSimmer", "PenWaveform", "PenZDisp",
                 "PenColorOrder", "PenAirAssist", "PenLaser", "PenMode"):
         assert len(ints(las[key])) == 8, key
-    assert ints(las["PenPowers"]) == [1000] * 5 + [0] * 3  # 100 % x 10; unused pens cannot fire
-    # speed % x 10 of 2032 mm/s: 8.227 -> 4.05 -> 4; 11.90 -> 5.86 -> 6; 28.3 -> 13.9 -> 14; 40 -> 19.7 -> 20
-    assert ints(las["PenSpeedsCips"])[:5] == [4, 6, 14, 14, 20]
-    assert [round(s / 2032 * 1000) for s in SPEEDS] == [4, 6, 14, 14, 20]
+    # speed % x 10 of 2032 mm/s: 8.227 -> 4.05 -> 4; 28.3 -> 13.9 -> 14; 40 -> 19.7 -> 20, each within 2 %
+    # of the energy per mm at 100 %. The weld's 11.90 -> 5.86: step 6 (12.19 mm/s) would give 2.4 % less
+    # energy, so it runs at step 5 (10.16 mm/s) and 100 x 10.16 / 11.90 = 85.4 % power.
+    assert ints(las["PenPowers"]) == [1000, 854, 1000, 1000, 1000] + [0] * 3  # % x 10; unused pens cannot fire
+    assert ints(las["PenSpeedsCips"])[:5] == [4, 5, 14, 14, 20]
     # measured from the table: focus on the 9 mm stack top = 354 mils; 3 mm higher = 472 mils
     assert ints(las["PenZDisp"])[:5] == [354, 354, 354, 354, 472]
     assert ints(las["PenColorOrder"]) == list(range(8))
@@ -148,9 +149,11 @@ def test_las_without_per_pen_z(out):
 def test_settings_table_beside_each_set(out):
     rows = list(csv.DictReader((out["uls-vls4.60"] / "demo.stage1.set1.settings.csv").open()))
     assert [r["colour"] for r in rows] == ULS_COLORS[:5]
-    assert [r["machine speed"] for r in rows] == ["0.4 %", "0.6 %", "1.4 %", "1.4 %", "2.0 %"]
+    assert [r["machine speed"] for r in rows] == ["0.4 %", "0.5 %", "1.4 %", "1.4 %", "2.0 %"]
     assert [r["machine Z"] for r in rows] == ["354 mils"] * 4 + ["472 mils"]
-    assert [float(r["speed mm/s"]) for r in rows] == pytest.approx(SPEEDS, abs=0.005)
+    # the speeds the machine runs (0.1 % steps of 2032 mm/s) and the power matched to them
+    assert [r["speed mm/s"] for r in rows] == ["8.13", "10.16", "28.45", "28.45", "40.64"]
+    assert [r["power %"] for r in rows] == ["100", "85.4", "100", "100", "100"]
     assert rows[4]["Z mm"] == "-3" and rows[0]["mode"] == "vector" and rows[0]["air"] == "off"
     grbl = list(csv.DictReader((out["grbl-z"] / "demo.stage1.set1.settings.csv").open()))
     assert grbl[0]["machine speed"] == f"{SPEEDS[0] * 60:.1f} mm/min"

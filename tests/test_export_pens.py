@@ -31,15 +31,18 @@ def test_each_kind_gets_its_depth_and_speed():
     cut, weld, release, heal_cut, defocus = only.pens
     assert kinds(only) == ["cut", "weld", "release", "heal-cut", "heal-defocus"]
     assert cut.sheets == (0, 1, 2) and cut.depth == 9.0
-    assert cut.speed == pytest.approx(S1 ** (E**2))  # S_3
+    assert cut.required_speed == pytest.approx(S1 ** (E**2))  # S_3
     assert weld.sheets == (1, 2) and weld.depth == pytest.approx(6.9)  # 1..2 and 30 % of 0
-    assert weld.speed == pytest.approx(math.exp(math.log(S1) * E**1.3))
-    assert release.sheets == (2,) and release.speed == pytest.approx(S1)
-    assert heal_cut.sheets == (2,) and heal_cut.speed == pytest.approx(S1) and heal_cut.z_offset == 0
-    assert defocus.z_offset == -3.0 and defocus.speed == ACRYLIC.heal.speed and defocus.depth == 0
+    assert weld.required_speed == pytest.approx(math.exp(math.log(S1) * E**1.3))
+    assert release.sheets == (2,) and release.required_speed == pytest.approx(S1)
+    assert heal_cut.sheets == (2,) and heal_cut.required_speed == pytest.approx(S1) and heal_cut.z_offset == 0
+    assert defocus.z_offset == -3.0 and defocus.required_speed == ACRYLIC.heal.speed and defocus.depth == 0
+    # delivered on the 0.1 % steps of 2032 mm/s; the weld's 11.90 mm/s runs at 10.16 and 85.4 % (tests/test_energy.py)
+    assert [p.speed for p in only.pens] == pytest.approx([8.128, 10.16, 28.448, 28.448, 40.64])
+    assert [p.power for p in only.pens] == pytest.approx([100, 85.4, 100, 100, 100])
     assert [p.color for p in only.pens] == ["#000000", "#FF0000", "#00FF00", "#FFFF00", "#0000FF"]
     assert [p.index for p in only.pens] == [0, 1, 2, 3, 4]
-    assert all(p.power == 100 and p.ppi == ACRYLIC.ppi and not p.air and p.passes == 1 for p in only.pens)
+    assert all(p.required_power == 100 and p.ppi == ACRYLIC.ppi and not p.air and p.passes == 1 for p in only.pens)
 
 
 def test_heal_becomes_an_offset_cut_and_a_pass_along_the_gap():
@@ -108,14 +111,15 @@ def test_stages_get_their_own_sets():
     assert (first.stage_number, second.stage_number) == (1, 2)
     assert kinds(first) == ["cut", "heal-cut", "heal-defocus"] and first.pens[0].sheets == (0, 1)
     assert kinds(second) == ["cut", "weld"] and second.pens[0].sheets == (2, 3)
-    assert second.pens[0].speed == pytest.approx(S1**E)  # two sheets: S_2
+    assert second.pens[0].required_speed == pytest.approx(S1**E)  # two sheets: S_2
 
 
 def test_time_estimate_by_hand():
     job = Job("line", sheets(1), {}, [Stage(0, [0])], [Op(0, 0, "cut", 0, [(0, 0), (100, 0)])])
     machine = load_machine("uls-vls3.50")
     (only,) = pen_plan(job, machine, ACRYLIC)
-    assert run_time(only, machine, bound=False).seconds == pytest.approx(100 / S1 + S1 / machine.acceleration)
+    speed = 14 / 1000 * 2032  # S1 = 28.3 mm/s runs at the nearest 0.1 % step, 28.448 mm/s (0.5 % off)
+    assert run_time(only, machine, bound=False).seconds == pytest.approx(100 / speed + speed / machine.acceleration)
 
 
 @pytest.mark.parametrize(

@@ -24,7 +24,7 @@ def test_no_material_given_takes_the_profile_of_the_sheets(thickness, profile):
     assert job.material == profile and job.verify().ok
     releases = [p for s in job.pen_plan() for p in s.pens if p.kind == "release" and p.sheets == (1,)]
     assert releases, "the boss's release cuts the top sheet alone"
-    assert all(p.speed == pytest.approx(load_material(profile).speed.cut([thickness])) for p in releases)
+    assert all(p.required_speed == pytest.approx(load_material(profile).speed.cut([thickness])) for p in releases)
 
 
 def test_five_mm_sheets_get_five_mm_speeds():

@@ -200,7 +200,7 @@ def test_spiral_weld_in_the_axle(scissors):
     assert spiral.length == pytest.approx(3.14159 * 3.5**2, rel=0.15)
     # the paper cuts the spiral through its axle and the cover on purpose: declared, never
     # healed (a heal's defocused pass would come within a kerf of the turning blade)
-    assert spiral.declared_sever
+    assert spiral.declared_severs == (1, 2)
     assert not any(op.kind == "heal" and op.parent == spiral.id for op in job.ops)
     declared = job.verify().declared
     assert {p.sheet for p in declared} == {1, 2} and all(f"weld {spiral.id} cuts" in p.message for p in declared)
@@ -260,10 +260,17 @@ def test_one_more_stage_break_is_tried_before_incremental():
     assert len(job.stages) < len(stack.sheets)  # not incremental
 
 
-def test_a_hole_narrower_than_the_kerf_is_cut_on_its_line():
+def test_a_hole_narrower_than_the_kerf_is_cut_on_its_line(tmp_path):
+    from importlib import resources
+
+    # compile refuses a sub-kerf hole unless the material allows it (tests/test_subkerf.py)
+    text = (resources.files("stackcad.machine.profiles") / "materials" / "acrylic-3mm.toml").read_text()
+    lenient = tmp_path / "lenient.toml"
+    lenient.write_text(text.replace("allow_subkerf = false", "allow_subkerf = true"))
     stack = Stack(sheets=1, thickness=3, size=(60, 40))
     stack.extrude(Pos(30, 20) * (Rectangle(30, 20) - Rectangle(10, 0.15)), sheets=0, name="plate")
-    job = stack.compile()
+    job = stack.compile(material=lenient)
+    assert any("narrower than the 0.2 mm kerf" in w for w in job.warnings)
     assert job.verify().ok
     slot = [op for op in job.ops if op.closed and op.length < 25]
     assert slot and abs(slot[0].length - 2 * (10 + 0.15)) < 0.01

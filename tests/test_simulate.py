@@ -268,7 +268,7 @@ def test_a_declared_sever_is_listed_not_failed():
     outline = ops.cut(0, rect(4, 4, 16, 16))
     ops.release(outline, "right", 1)
     weld = ops.add("weld", 1, [(6, 10), (14, 10)], False, None)
-    ops.ops[weld].declared_sever = True  # an interior weld: cuts sheet 1 on purpose
+    ops.ops[weld].declared_severs = (1,)  # an interior weld: cuts sheet 1 on purpose
     out = run(maps, ops)
     assert out.ok and kinds(out) == ["declared sever"]
     (d,) = out.declared

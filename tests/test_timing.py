@@ -28,7 +28,8 @@ from stackcad.machine.profiles import load_machine
 from stackcad.model.sheetmap import Region, SheetMap
 from stackcad.process.ops import Op, Stage
 
-MACHINE = dataclasses.replace(load_machine("uls-vls3.50"), travel_speed=500.0, acceleration=3000.0, pierce_time=0.5)
+# max_speed 2000: the pen's 20 mm/s is a whole 0.1 % step, so it runs as asked.
+MACHINE = dataclasses.replace(load_machine("uls-vls3.50"), max_speed=2000.0, travel_speed=500.0, acceleration=3000.0, pierce_time=0.5)
 
 
 def one_square_job() -> Job:

@@ -2,8 +2,9 @@
 
 Written as ``<set>.settings.csv`` beside every set of files (a DXF carries no settings,
 and newer ULS software may not read ``.las``) and as plain-text tables in README.txt.
-Values are the ones the writers put in the files, so the table can be checked against
-the machine's settings screen.
+Values are the pens' delivered settings, the ones the writers put in the files (speed on
+the machine's steps, power matched to it: stackcad.job.pens), so the table can be checked
+against the machine's settings screen.
 """
 
 from __future__ import annotations
@@ -12,15 +13,9 @@ import csv
 import io
 from typing import TYPE_CHECKING
 
+from ..job.pens import set_energy_problems
 from .las import zdisp
-from .units import (
-    effective_speed,
-    mm_per_min,
-    num,
-    per_mille,
-    relative_error,
-    speed_percent,
-)
+from .units import mm_per_min, num, per_mille, speed_percent
 
 if TYPE_CHECKING:
     from ..job.job import Job
@@ -31,8 +26,6 @@ COLUMNS = (
     "pen", "colour", "operation", "sheets", "depth mm", "power %", "speed mm/s",
     "machine speed", "PPI", "Z mm", "machine Z", "mode", "air", "passes", "paths", "length mm",
 )
-SPEED_WARNING = 0.05
-"""Relative difference between the planned and the runnable speed worth a warning."""
 
 
 def rows(job: "Job", pen_set: "PenSet", machine: "Machine") -> list[tuple[str, ...]]:
@@ -95,16 +88,5 @@ def machine_z(job: "Job", pen_set: "PenSet", pen: "Pen", machine: "Machine") -> 
 
 
 def warnings(pen_set: "PenSet", machine: "Machine") -> list[str]:
-    """Pens whose speed the machine cannot run within ``SPEED_WARNING`` of the plan."""
-    out = []
-    if machine.speed_unit != "percent":
-        return out
-    for pen in pen_set.pens:
-        real = effective_speed(pen.speed, machine.max_speed)
-        if relative_error(real, pen.speed) > SPEED_WARNING:
-            out.append(
-                f"stage {pen_set.stage_number} set {pen_set.number} pen {pen.index} ({pen.label}): "
-                f"{num(pen.speed, 2)} mm/s is {machine_speed(pen, machine)} of {num(machine.max_speed)} mm/s, "
-                f"which runs at {num(real, 2)} mm/s: the driver's 0.1 % steps are too coarse here"
-            )
-    return out
+    """Pens whose delivered energy per mm is off the model's (stackcad.job.pens.energy_problems)."""
+    return set_energy_problems(pen_set, machine)

@@ -1,7 +1,9 @@
 """Unit conversions to controllers' own units, and the one way numbers are written.
 
 Each conversion is exact arithmetic followed by one rounding, done here so that every
-writer and the settings table agree on the value the machine will really run.
+writer and the settings table agree on the value the machine will really run. Pens arrive
+already on the machine's steps (stackcad.job.pens.deliver), so the rounding gives back
+the pen's own speed and power.
 """
 
 from __future__ import annotations

@@ -31,6 +31,14 @@ Speed overrides. ``job.extras["speed_overrides"]`` (``SPEED_OVERRIDES``) may map
 model for that op's passes (a heal's defocused pass keeps the heal speed). An overridden
 op gets a pen of its own speed, labelled with it, so ops of one kind and depth can run at
 several speeds: the calibration pattern's speed ladder (stackcad.calibration) uses it.
+
+Delivered settings. A pen's ``speed``, ``power`` and ``passes`` are what the machine will
+run, on its own steps (:func:`deliver`); every writer writes them as they are. Depth
+follows the energy per mm, power / speed (PROCESS.md), so where no speed step is within
+``ENERGY_TOLERANCE`` of the model's, power is lowered in proportion at the next slower
+step (or passes are added, where the machine profile allows). ``required_speed`` and
+``required_power`` keep what the model asked; :func:`energy_problems` names every pen still
+off.
 """
 
 from __future__ import annotations
@@ -56,6 +64,8 @@ Point2 = tuple[float, float]
 PASS_KINDS: tuple[str, ...] = ("cut", "weld", "release", "heal-cut", "heal-defocus")
 _PARENTS = ("cut", "weld")
 _HEALS = ("heal-cut", "heal-defocus")
+ENERGY_TOLERANCE = 0.02
+"""How far a pen's delivered energy per mm may be from the model's (relative)."""
 SPEED_OVERRIDES = "speed_overrides"
 """``job.extras`` key: ``{"<op id>": mm/s}``, speeds that replace the model for those ops."""
 
@@ -86,13 +96,15 @@ class Pen:
         label: what the pen does, e.g. ``"weld sheet 1 to 0 (through 1-2)"``.
         sheets: sheets cut through, lowest first.
         depth: material the pass goes through, mm (a weld's partial sheet included).
-        power: percent.
-        speed: mm/s.
+        power: percent, as the machine sets it (see ``energy_ratio``).
+        speed: mm/s, as the machine runs it (on its speed steps, where it has them).
         ppi: laser pulses per inch.
         z_offset: mm; negative moves the focus away from the material (table lowered).
         air: air assist on.
         passes: how many times each toolpath is run.
         paths: the toolpaths, in run order.
+        required_speed: mm/s the speed model (or an override) asks for.
+        required_power: percent the material profile asks for.
     """
 
     index: int
@@ -108,11 +120,18 @@ class Pen:
     air: bool
     passes: int
     paths: tuple[Toolpath, ...]
+    required_speed: float
+    required_power: float
 
     @property
     def name(self) -> str:
         """``"P<index> <label>"``: the layer name writers use."""
         return f"P{self.index} {self.label}"
+
+    @property
+    def energy_ratio(self) -> float:
+        """Delivered energy per mm over the model's: (passes x power / speed) / (power / speed asked)."""
+        return self.passes * self.power / self.speed / (self.required_power / self.required_speed)
 
 
 @dataclass(frozen=True)
@@ -333,6 +352,7 @@ def _pen(
             f"pen '{label}' needs {speed:.1f} mm/s but machine {machine.name} moves at most "
             f"{machine.max_speed:g} mm/s: lower the speed in material {material.name} or raise max_speed"
         )
+    run_speed, run_power, passes = deliver(speed, power, machine)
     return Pen(
         index=slot,
         color=machine.colors[slot],
@@ -340,13 +360,121 @@ def _pen(
         label=label,
         sheets=s.sheets,
         depth=0.0 if s.kind == "heal-defocus" else _depth(s, thickness, job.process.weld_depth),
-        power=power,
-        speed=speed,
+        power=run_power,
+        speed=run_speed,
         ppi=material.ppi,
         z_offset=s.z_offset,
         air=material.air["heal" if s.kind in _HEALS else s.kind],
-        passes=1,
+        passes=passes,
         paths=paths,
+        required_speed=speed,
+        required_power=power,
+    )
+
+
+def deliver(speed: float, power: float, machine: "Machine", max_passes: int | None = None) -> tuple[float, float, int]:
+    """The (speed, power, passes) ``machine`` runs for a pen the model wants at ``speed`` mm/s and ``power`` %.
+
+    Speed and power land on the machine's own steps. The nearest speed step keeps the power
+    if that holds the energy per mm (passes x power / speed) within ``ENERGY_TOLERANCE``;
+    else the next slower step with the power lowered in proportion, else the next faster
+    one with it raised; then the same with 2..``max_passes`` passes (default: the
+    profile's), each at that many times the speed. If none holds, the closest of them.
+    """
+    limit = machine.max_passes if max_passes is None else max_passes
+    want = power / speed
+    best: tuple[float, float, int] | None = None
+    best_off = math.inf
+    for passes in range(1, limit + 1):
+        per_pass = passes * speed  # n passes at n times the speed: the same energy per mm
+        if passes > 1 and per_pass > machine.max_speed:
+            break
+        slower, faster = _speed_steps(per_pass, machine)
+        nearest = min((slower, faster), key=lambda v: abs(math.log(v / per_pass)))
+        for v, p in ((nearest, power), (slower, power * slower / per_pass), (faster, power * faster / per_pass)):
+            p = _power_step(p, machine)
+            off = abs(passes * p / v / want - 1)
+            if off <= ENERGY_TOLERANCE:
+                return v, p, passes
+            if off < best_off:
+                best, best_off = (v, p, passes), off
+    assert best is not None
+    return best
+
+
+def _speed_steps(speed: float, machine: "Machine") -> tuple[float, float]:
+    """The machine's speed steps at or just below and at or just above ``speed`` (mm/s).
+
+    Percent controllers (ULS) step by 0.1 % of ``max_speed``, G-code's F by 0.1 mm/min
+    (nearest only: far inside ``ENERGY_TOLERANCE``); mm/s (LightBurn) is taken as asked.
+    """
+    if machine.speed_unit == "mm/min":
+        k = min(round(speed * 600.0), math.floor(machine.max_speed * 600.0 + 1e-9))
+        return k / 600.0, k / 600.0
+    if machine.speed_unit != "percent":
+        return speed, speed
+    x = speed / machine.max_speed * 1000.0
+    lo, hi = (min(max(1, k), 1000) for k in (math.floor(x + 1e-9), math.ceil(x - 1e-9)))
+    return lo / 1000.0 * machine.max_speed, hi / 1000.0 * machine.max_speed  # as export.units.effective_speed
+
+
+def _power_step(power: float, machine: "Machine") -> float:
+    """``power`` (%) on the machine's power steps (G-code S levels, else 0.1 %), within min_power..100."""
+    levels = machine.gcode.s_max if machine.gcode is not None else 1000
+    lowest = max(1, math.ceil(machine.min_power * levels / 100.0 - 1e-9))
+    return min(max(round(power * levels / 100.0), lowest), levels) * 100.0 / levels
+
+
+def energy_problems(
+    job: "Job", machine: "Machine | str | None" = None, material: "Material | str | None" = None
+) -> list[str]:
+    """One message per pen of ``job`` whose delivered energy per mm is more than
+    ``ENERGY_TOLERANCE`` off the model's, saying what to change; empty when all are within.
+
+    ``machine`` and ``material`` (profiles, names or paths) default to the job's.
+    """
+    from ..machine.profiles import as_machine, as_material
+
+    machine = as_machine(machine, job.machine)
+    sets = pen_plan(job, machine, as_material(material, job.material))
+    return [message for s in sets for message in set_energy_problems(s, machine)]
+
+
+def set_energy_problems(pen_set: PenSet, machine: "Machine") -> list[str]:
+    """``energy_problems`` of one pen set."""
+    off = [pen for pen in pen_set.pens if abs(pen.energy_ratio - 1) > ENERGY_TOLERANCE]
+    return [_energy_message(pen_set, pen, machine) for pen in off]
+
+
+def _energy_message(pen_set: PenSet, pen: Pen, machine: "Machine") -> str:
+    ops = list(dict.fromkeys(t.op for t in pen.paths))
+    op_list = f"op{'s' if len(ops) > 1 else ''} {', '.join(map(str, ops))}"
+    where = f"stage {pen_set.stage_number} set {pen_set.number} pen {pen.name} ({op_list})"
+    setting = f"{pen.speed:.3g} mm/s"
+    if machine.speed_unit == "percent":
+        setting += f" ({round(pen.speed / machine.max_speed * 1000) / 10:.1f} % of {machine.max_speed:g} mm/s)"
+    ratio = pen.energy_ratio
+    effect = "it may not cut as deep as planned" if ratio < 1 else "it cuts deeper than planned"
+    fixes = []
+    v, p, n = deliver(pen.required_speed, pen.required_power, machine, max_passes=16)
+    if n > machine.max_passes and abs(n * p / v / (pen.required_power / pen.required_speed) - 1) <= ENERGY_TOLERANCE:
+        fixes.append(f"allow {n} passes ([pens] max_passes = {n} in machine profile {machine.name})")
+    if machine.min_power > 0:
+        fixes.append(f"lower min_power ({machine.min_power:g} %) if the laser fires reliably below it")
+    if machine.speed_unit == "percent":
+        fixes.append(
+            f"if max_speed ({machine.max_speed:g} mm/s) was not measured, time a long line at 100 % speed and set it "
+            "(the 0.1 % steps move with it)"
+        )
+        fixes.append("use a machine profile whose software takes speed in mm/s or mm/min")
+    else:
+        fixes.append("use a machine profile that can set this speed and power")
+    return (
+        f"{where}: it needs {pen.required_speed:.3g} mm/s at {pen.required_power:g} % power; "
+        f"{machine.name} can run at best {setting} at {pen.power:g} % power, "
+        f"{pen.passes} pass{'es' if pen.passes > 1 else ''}: "
+        f"{ratio:.3f} x the energy per mm (allowed {1 - ENERGY_TOLERANCE:g}..{1 + ENERGY_TOLERANCE:g}), so {effect}. "
+        f"To fix: {'; or '.join(fixes)}."
     )
 
 

@@ -222,8 +222,10 @@ class StagePlanner:
         for key, path in paths:
             kind, k, sign, ul, ur, interior = key
             laid = offset_path(path, sign * half, nodes) if sign else path
-            op = self._op(kind, k, laid, note=parent_note(kind, k) + (" (interior, declared sever)" if interior else ""))
-            op.declared_sever = interior is not None
+            op = self._op(kind, k, laid, note=parent_note(kind, k) + (f" ({interior} inside the body)" if interior else ""))
+            # an interior weld cuts its body on purpose; a ring's cut in the top sheet is healed
+            if interior:
+                op.declared_severs = tuple(range(k, self.top + (1 if interior == "spiral" else 0)))
             parents.append(op)
             laid_paths.append(laid)
             if interior == "spiral":
@@ -252,7 +254,7 @@ class StagePlanner:
                 rel = release_path(op, self.process.release_offset * (1 if side == "left" else -1))
                 if rel is not None:
                     releases.append(
-                        self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release {side} of op {op.id}")
+                        self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release of op {op.id}")
                     )
         heals = self._heals(parents, laid_paths, heal_pieces, releases)
         return StagePlan(parents + releases + heals, hints)
@@ -292,7 +294,7 @@ class StagePlanner:
                         closed=closed,
                         side=side,
                         parent=parents[pi].id,
-                        note=f"heal sheet {self.top} along op {parents[pi].id}, sliver on its {side}",
+                        note=f"heal sheet {self.top} along op {parents[pi].id}",
                     )
                 )
                 self.next_id += 1

@@ -42,10 +42,10 @@ class Op:
     side: str | None = None
     parent: int | None = None
     note: str = ""
-    declared_sever: bool = False
-    """The op severs body material on purpose: an interior weld (the paper's spiral through
-    an axle) cuts the upper sheet of the interface it welds. Verify lists such severs with
-    their length instead of failing; every other sever through a body fails."""
+    declared_severs: tuple[int, ...] = ()
+    """Sheets where the op severs body material on purpose: an interior weld (the paper's
+    spiral through an axle) cuts the sheets above the interface it welds. Verify lists such
+    severs with their length instead of failing; every other sever through a body fails."""
 
     @property
     def line(self) -> LineString:
@@ -70,7 +70,7 @@ class Op:
             "closed": self.closed,
             "points": [[round(x, 6), round(y, 6)] for x, y in self.points],
             "note": self.note,
-            **({"declared_sever": True} if self.declared_sever else {}),
+            **({"declared_severs": list(self.declared_severs)} if self.declared_severs else {}),
         }
 
     @classmethod
@@ -85,7 +85,7 @@ class Op:
             side=d.get("side"),
             parent=d.get("parent"),
             note=d.get("note", ""),
-            declared_sever=bool(d.get("declared_sever", False)),
+            declared_severs=tuple(int(i) for i in d.get("declared_severs", ())),
         )
 
 

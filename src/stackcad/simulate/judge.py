@@ -186,7 +186,7 @@ class Judge:
         bodies = tuple(sorted(g["bodies"]))
         x, y = g["at"]
         where = f"{names(bodies)} in sheet {sheet} along {g['length']:.1f} mm near {fmt_point(x, y)}"
-        if op.declared_sever and not g["splits"]:
+        if sheet in op.declared_severs and not g["splits"]:
             return Problem(
                 DECLARED_SEVER, "declared", bodies, sheet, (x, y),
                 f"{op.kind} {op.id} cuts {where} on purpose (an interior weld)",

@@ -62,11 +62,14 @@ class Machine:
         acceleration: mm/s^2, for time estimates.
         pierce_time: seconds lost at the start of each path, for time estimates.
         pens: how many distinct settings one file may carry.
+        max_passes: how many passes stackcad may split a pen into to keep its energy
+            per mm where one pass on the speed steps cannot (1: never split).
         colors: pen colours ``#RRGGBB`` in run order, at least ``pens`` of them.
         per_pen_z: whether a pen can carry its own Z offset; if not, a defocus is a
             manual step between sets of files.
         z_sign: multiplies stackcad's Z offset (negative = focus away from the
             material) to give the machine's own Z value.
+        min_power: lowest power (percent) the laser fires reliably at; 0: its smallest step.
         formats: the formats it takes (from ``FORMATS``).
         las: the ``.las`` dialect, for machines that take ``las``.
         gcode: the G-code dialect, for machines that take ``gcode``.
@@ -94,6 +97,8 @@ class Machine:
     calibrated: bool
     note: str
     source: str
+    min_power: float = 0.0
+    max_passes: int = 1
 
     @classmethod
     def from_table(cls, top: Table, name: str, source: str) -> "Machine":
@@ -147,6 +152,8 @@ class Machine:
             calibrated=top.boolean("calibrated"),
             note=top.string("note", ""),
             source=source,
+            min_power=top.number("min_power", 0.0, minimum=0.0, maximum=100.0),
+            max_passes=pens_t.integer("max_passes", 1, minimum=1),
         )
         for table in (bed_t, pens_t, las_t, gcode_t, top):
             table.finish()
