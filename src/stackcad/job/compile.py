@@ -8,6 +8,7 @@ from pathlib import Path
 from ..errors import ProfileError
 from ..machine.profiles import Material, load_machine, load_material, material_for
 from ..plan import check_connected, plan
+from ..plan.checks import check_subkerf
 from .job import Job
 from .provenance import provenance
 
@@ -15,9 +16,10 @@ from .provenance import provenance
 def compile_stack(stack, material=None, machine=None, stages="auto", **options) -> Job:
     """Compile a Stack into a Job. See ``Stack.compile``."""
     maps = stack.sheet_maps()
-    process, material_name, machine_name = _settings(material, machine, maps[-1].thickness)
+    process, material_name, machine_name, allow_subkerf = _settings(material, machine, maps[-1].thickness)
     bodies = {b.name: list(b.parts) for b in stack.bodies}
     check_connected(maps, bodies, process)
+    subkerf = check_subkerf(maps, bodies, process, stack.tolerance, allow=allow_subkerf)  # warnings if allowed
     ops, stage_list, warnings = plan(maps, process, stages=stages, requests=stack.weld_requests(process), **options)
     job = Job(
         name=stack.name,
@@ -30,13 +32,14 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
         machine=machine_name,
         provenance=provenance(),
     )
-    job.warnings = warnings
+    job.warnings = subkerf + warnings
     job.optimise()  # paths ordered inside every pen, doubled cuts merged (stackcad.job.order)
     return job
 
 
 def _settings(material, machine, top: float):
-    """The material's process numbers and how to find both profiles again (name, or path).
+    """The material's process numbers, how to find both profiles again (name, or path), and
+    whether the material accepts features narrower than the kerf (``allow_subkerf``).
 
     The material follows the sheets: its single-sheet speed ``S_1`` is for the sheet a cut
     enters first, the top one; lower sheets enter through the speed model's recursion with
@@ -53,7 +56,7 @@ def _settings(material, machine, top: float):
     mat = material_for(top) if material is None else load_material(material)
     _check_thickness(mat, top)
     mach = load_machine(machine or "default")
-    return mat.process, ref(material, mat), ref(machine, mach)
+    return mat.process, ref(material, mat), ref(machine, mach), mat.allow_subkerf
 
 
 def _check_thickness(material: Material, top: float) -> None:

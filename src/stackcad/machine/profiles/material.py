@@ -46,6 +46,8 @@ class Material:
             with this profile's speeds.
         speed: the speed model (``S_1``, ``a``, ``b``, measured weld speeds).
         kerf: width of material a cut removes, mm.
+        allow_subkerf: accept features narrower than the kerf (gaps, holes, slivers) with a
+            warning instead of refusing them at compile.
         power: laser power for cuts, welds and releases, percent (PROCESS.md fixes 100).
         ppi: laser pulses per inch.
         air: air assist per operation kind.
@@ -80,6 +82,7 @@ class Material:
     note: str
     source: str
     thickness_tolerance: float = 0.3
+    allow_subkerf: bool = False
 
     def fits(self, thickness: float) -> bool:
         """Whether a sheet ``thickness`` mm thick is cut with this profile's speeds."""
@@ -145,6 +148,7 @@ class Material:
             note=top.string("note", ""),
             source=source,
             thickness_tolerance=top.number("thickness_tolerance", 0.3, above=0.0),
+            allow_subkerf=top.boolean("allow_subkerf", False),
         )
         for table in (speed_t, weld_t, release_t, heal_t, limits_t, air_t, top):
             table.finish()

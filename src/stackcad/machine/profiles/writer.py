@@ -39,6 +39,7 @@ def material_toml(material: Material, header: Iterable[str] = ()) -> str:
         _kv("calibrated", _bool(material.calibrated)),
         _kv("note", _str(material.note)),
         _kv("kerf", _num(material.kerf), "mm of material a cut removes"),
+        _kv("allow_subkerf", _bool(material.allow_subkerf), "true: features narrower than the kerf only warn"),
         _kv("power", _num(material.power), "%"),
         _kv("ppi", str(int(material.ppi)), "laser pulses per inch"),
         "",
