@@ -207,12 +207,20 @@ def test_spiral_weld_in_the_axle(scissors):
 
 
 def test_weld_strength_adds_weld_length(scissors):
-    scissors.weld("bottom_blade", "axle", strength=100)
+    scissors.weld("bottom_blade", "axle", strength=80)
     job = scissors.compile()
     assert job.verify().ok
     (joint,) = [j for j in job.joints() if j.kind == "weld" and j.sheets == (0, 1)]
-    assert joint.strength_n(job.process) >= 100
-    assert joint.length >= 100 / 1.47
+    assert joint.strength_n(job.process) >= 80
+    assert joint.length >= 80 / 1.47
+
+
+def test_weld_strength_beyond_the_axle_overlap_is_refused(scissors):
+    """The axle (r 4) on the blade: its 25 mm outline and the densest spiral inside carry
+    about 92 N; 100 N used to pass silently, counting the blade's other welds."""
+    scissors.weld("bottom_blade", "axle", strength=100)
+    with pytest.raises(StackError, match=r"100 N asked, but their overlap .* carries at most 9\d N"):
+        scissors.compile()
 
 
 def test_weld_strength_must_be_positive(scissors):

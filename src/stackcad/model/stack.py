@@ -15,6 +15,7 @@ build123d drops labels through booleans.
 
 from __future__ import annotations
 
+import math
 import warnings
 from functools import cached_property
 from typing import Iterable, Sequence
@@ -342,8 +343,8 @@ class Stack:
                 axle weld. Defaults to False.
         """
         names = self._names(parts, "weld")
-        if strength is not None and not strength > 0:
-            raise BodyError(f"stack.weld: strength must be a positive force in N, got {strength!r}")
+        if strength is not None and not (isinstance(strength, (int, float)) and 0 < strength < math.inf):
+            raise BodyError(f"stack.weld: strength must be a finite positive force in N, got {strength!r}")
         for i, a in enumerate(names):
             for b in names[i + 1 :]:
                 pair = frozenset((a, b))

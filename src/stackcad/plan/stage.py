@@ -3,12 +3,13 @@ overlaps need, releases for unwanted fusions, heals for unwanted severs."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from shapely import STRtree
 from shapely.geometry import LineString, Polygon
 
-from ..errors import fmt_point
+from ..errors import PlanError, fmt_point
 from ..model.geometry import polygons
 from ..model.sheetmap import SheetMap, WeldRequest
 from ..process.constants import Process
@@ -189,10 +190,41 @@ class StagePlanner:
             have = self.weld_length(segments, req)
             if not req.spiral and have >= req.min_length:
                 continue
-            line = spiral_path(req.region, req.min_length - have if not req.spiral else 0.0, self.process)
+            # 5 % over what is missing: the ends and kerf offsets of the laid paths weld a little less
+            line = self._spiral_for(req.region, 1.05 * (req.min_length - have) if not req.spiral else 0.0)
+            if not req.spiral and have + (line.length if line is not None else 0.0) < req.min_length - 1e-6:
+                raise self._too_weak(req, have)
             if line is not None:
                 out.append((line, req.interface + 1, "spiral"))
         return out
+
+    def _spiral_for(self, region: Polygon, length: float) -> LineString | None:
+        """A spiral in ``region`` at least ``length`` mm long if one fits (0: the densest).
+
+        The spiral starts half a turn out from the centre, so it comes out a little shorter
+        than the pitch it is given promises: tighten the pitch until it is long enough."""
+        line = None
+        for factor in (1.0, 1.25, 1.6, 2.5, 4.0, math.inf):
+            line = spiral_path(region, length * factor, self.process)
+            if line is None or length == 0 or line.length >= length:
+                return line
+        return line
+
+    def _too_weak(self, req: WeldRequest, have: float) -> PlanError:
+        """The strength asked is more than the overlap can carry, even with its densest spiral."""
+        p = self.process
+        per_mm = p.weld_strength_kpa * p.joint_width * 1e-3
+        densest = spiral_path(req.region, 0.0, p)
+        most = (have + (densest.length if densest is not None else 0.0)) * per_mm
+        at = req.region.representative_point()
+        lower, upper = req.parts
+        return PlanError(
+            f"weld between '{lower}' (sheet {req.interface}) and '{upper}' (sheet {req.interface + 1}): "
+            f"{req.min_length * per_mm:g} N asked, but their overlap near {fmt_point(at.x, at.y)} "
+            f"({req.region.area:.0f} mm^2) carries at most {most:.0f} N (its outline welds and the densest "
+            f"spiral, {per_mm:.2f} N per mm of weld): make the overlap larger, weld more sheets together, "
+            f"or ask for at most {math.floor(most):.0f} N"
+        )
 
     def weld_length(self, segments: list[Segment], req: WeldRequest) -> float:
         """How much surviving weld the segments lay inside a requested region."""
