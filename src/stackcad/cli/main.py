@@ -71,27 +71,61 @@ def _compile(model, stack_name, material, machine, stages):
 @click.option("-o", "--output", type=click.Path(file_okay=False, path_type=Path), help="Write the job's files here.")
 @click.option("--format", "formats", default=None, help="Comma-separated: svg,las,lbrn2,gcode,dxf (default: the machine's).")
 @click.option("--preview", type=click.Path(dir_okay=False, path_type=Path), help="Write a picture (.png or .svg).")
-def build(model, stack_name, material, machine, stages, output, formats, preview):
-    """Compile MODEL (a .py file defining Stacks), print the report, write files with -o."""
+@click.option("--force", is_flag=True, help="Write the files even if the job does not verify (exit 1 still).")
+def build(model, stack_name, material, machine, stages, output, formats, preview, force):
+    """Compile MODEL (a .py file defining Stacks), print the report, write files with -o.
+
+    Everything is checked first: the formats, the preview's name, every Stack's compile and
+    verify, and every file rendered in memory. Only then is anything written, and nothing
+    is written for a job that does not verify unless --force.
+    """
+    from .. import export
+    from ..machine.profiles import as_machine, as_material
+
+    fmts = [f.strip() for f in formats.split(",") if f.strip()] if formats else None
+    if preview is not None and preview.suffix.lower() not in (".png", ".svg"):
+        raise click.BadParameter(f"{preview}: give a .png or .svg file name", param_hint="--preview")
+    for fmt in fmts or ():
+        if fmt not in export.WRITERS:
+            raise click.BadParameter(f"unknown format {fmt!r}: choose from {', '.join(export.WRITERS)}", param_hint="--format")
     jobs = _compile(model, stack_name, material, machine, stages)
-    failed = False
+    failed, files, pictures = False, {}, {}
     for var, (stack, job) in jobs.items():
         click.echo(stack.summary())
         outcome = job.verify()
         click.echo(_report(job, outcome))
         failed |= not outcome.ok
-        if output is not None:
+        if output is not None:  # rendered now, written once everything has passed
             target = output / var if len(jobs) > 1 else output
-            fmts = [f.strip() for f in formats.split(",")] if formats else None
-            written = job.save(target, formats=fmts)
-            click.echo(f"wrote {len(written)} files to {target}")
+            mach, mat = as_machine(None, job.machine), as_material(None, job.material)
+            stem = export.files.safe_name(job.name)
+            files[target] = (export.outputs(job, mach, mat, fmts, stem), stem)
         if preview is not None:
-            from ..preview import save_preview
+            from ..preview import to_png, to_svg
 
             out = preview.with_name(f"{preview.stem}.{var}{preview.suffix}") if len(jobs) > 1 else preview
-            save_preview(job, out)
-            click.echo(f"wrote {out}")
+            pictures[out] = to_png(job) if out.suffix.lower() == ".png" else to_svg(job).encode("utf-8")
+    if failed and not force:
+        if files or pictures:
+            click.echo("not writing files: the job does not verify (--force writes them anyway)", err=True)
+        sys.exit(EXIT_FAILED_VERIFY)
+    for target, (rendered, stem) in files.items():
+        written = export.files.commit(target, rendered, stem)
+        click.echo(f"wrote {len(written)} files to {target}")
+    for out, data in pictures.items():
+        _write_atomic(out, data)
+        click.echo(f"wrote {out}")
     sys.exit(EXIT_FAILED_VERIFY if failed else EXIT_OK)
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        tmp.write_bytes(data)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 @main.command()
