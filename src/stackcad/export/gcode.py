@@ -6,8 +6,10 @@ never fires on ``G0``), then per pen a ``G0 Z`` to its focus and air on or off, 
 toolpath ``G0`` to its start, ``G1``/``G2``/``G3`` moves with ``S`` (power on the
 machine's 0..``s_max`` scale) and ``F`` (mm/min), and ``G1 S0``. The end is ``M5``, air
 off, Z back to 0, ``G0 X0 Y0``, ``M2``. Needs laser mode (``$32=1``); Z is absolute with
-Z0 = focus on the top of the stack. Circular runs are written as ``G2``/``G3`` arcs of at
-most 90 degrees with ``I``/``J`` centre offsets. Coordinates are mm, y up, as in the job.
+Z0 = focus on the top of the stack: the header says its height above the bed (the stage's
+``focus``), and each pen's ``G0 Z`` where its focus then lies (the top plus its defocus).
+Circular runs are written as ``G2``/``G3`` arcs of at most 90 degrees with ``I``/``J``
+centre offsets. Coordinates are mm, y up, as in the job.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import ProfileError
 from .arcs import Arc, segments
+from .las import focus_height, top_of_stack
 from .units import mm_per_min, num, s_value
 
 if TYPE_CHECKING:
@@ -33,9 +36,10 @@ def render(job: "Job", pen_set: "PenSet", machine: "Machine") -> bytes:
     dialect = machine.gcode
     if dialect is None:
         raise ProfileError(f"machine {machine.name} has no [gcode] table: it does not take G-code")
+    top = top_of_stack(job, pen_set)  # Z0: the focus on it
     lines = [
         f"; {job.name}: stage {pen_set.stage_number}, set {pen_set.number} on {machine.name}, material {job.material}",
-        "; needs GRBL laser mode ($32=1); Z0 = focus on the top of the stack",
+        f"; needs GRBL laser mode ($32=1); Z0 = focus on the top of the stack, {num(top)} mm above the bed",
         f"; provenance: {json.dumps(job.provenance, sort_keys=True)}",
         *(f"; before: {step}" for step in pen_set.before),
         *(f"; pen {pen.name}: {num(pen.power)} % (S{s_value(pen.power, dialect.s_max)}), "
@@ -46,7 +50,8 @@ def render(job: "Job", pen_set: "PenSet", machine: "Machine") -> bytes:
     air = False
     for pen in pen_set.pens:
         z = machine.z_sign * pen.z_offset if machine.per_pen_z else 0.0
-        lines += [f"; {pen.name}", f"G0 Z{num(z, PLACES)}"]
+        focus = focus_height(job, pen_set, pen)
+        lines += [f"; {pen.name}", f"G0 Z{num(z, PLACES)} ; focus {num(focus)} mm above the bed"]
         if pen.air != air:
             air = pen.air
             lines.append(dialect.air_on if air else dialect.air_off)
@@ -55,6 +60,8 @@ def render(job: "Job", pen_set: "PenSet", machine: "Machine") -> bytes:
                 lines += _path(path, pen, dialect.s_max)
     lines += ["M5", dialect.air_off, "G0 Z0", "G0 X0 Y0", "M2"]
     lines += [f"; after: {step}" for step in pen_set.after]
+    if pen_set.after and not machine.per_pen_z:  # the table went back: say where the focus is again
+        lines.append(f"; then focus again on the top of the stack, {num(top)} mm above the bed")
     return ("\n".join(lines) + "\n").encode("ascii")
 
 

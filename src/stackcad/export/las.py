@@ -9,7 +9,8 @@ Units: ``PenPowers`` and ``PenSpeedsCips`` in tenths of a percent (speed as a sh
 the machine's ``max_speed``), ``PenRates`` in pulses per inch, ``PenZDisp`` in mils.
 When the machine profile says ``PenZDisp`` is measured from the table (``zdisp_from =
 "table"``, what the public writer implies by setting it to the material thickness),
-each pen's value is the top of the stack plus its defocus; machines without per-pen Z
+each pen's value is the top of the stack (the stage's ``focus``) plus its defocus
+(``focus_height``); machines without per-pen Z
 get ``UseZPos=0`` and zeros, and the user focuses on the top of the stack by hand.
 """
 
@@ -74,6 +75,15 @@ def zdisp(job: "Job", pen_set: "PenSet", pen: "Pen", machine: "Machine") -> int:
 
 
 def top_of_stack(job: "Job", pen_set: "PenSet") -> float:
-    """Height (mm) of the top surface of the stack in the set's stage."""
-    sheet = next(m for m in job.sheet_maps if m.index == pen_set.stage.top)
-    return sheet.z + sheet.thickness
+    """Height (mm above the bed) of the top surface of the stack in the set's stage: the
+    stage's ``focus`` (its sheets' thicknesses summed), what its steps say to focus on."""
+    stage = pen_set.stage
+    if stage.focus is not None:
+        return stage.focus
+    return sum(m.thickness for m in job.sheet_maps if m.index in stage.sheets)
+
+
+def focus_height(job: "Job", pen_set: "PenSet", pen: "Pen") -> float:
+    """Where a pen's focus lies (mm above the bed): the top of the stack, raised by its
+    defocus (a negative ``z_offset`` moves the focus away from the material)."""
+    return top_of_stack(job, pen_set) - pen.z_offset

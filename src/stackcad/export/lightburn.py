@@ -9,6 +9,11 @@ arcs as cubic Béziers (``B i j``, using vertex ``i``'s ``c0`` and vertex ``j``'
 control points) within 1e-3 mm. ``VertID``/``PrimID`` are left out (reused ids have been
 reported to draw garbage).
 
+Focus: a comment after the first says where to focus, the top of the stack in mm above the
+bed (the stage's ``focus``), and where each defocused layer's focus lies (the top plus its
+defocus); ``zOffset`` is from the focused top, so the two agree. ``MaterialHeight`` stays 0:
+the operator focuses by hand, as README.txt says.
+
 ``kerf`` is written as 0: the planner already moved cut paths by half a kerf, and a
 LightBurn kerf offset would move them again.
 """
@@ -21,6 +26,7 @@ from typing import TYPE_CHECKING
 from ..errors import ProfileError
 from ..machine.profiles.machine import PEN_LIMITS
 from .arcs import Arc, segments
+from .las import focus_height, top_of_stack
 from .units import num
 
 if TYPE_CHECKING:
@@ -43,6 +49,7 @@ def render(job: "Job", pen_set: "PenSet", machine: "Machine") -> bytes:
         {"AppVersion": APP_VERSION, "FormatVersion": "1", "MaterialHeight": "0", "MirrorX": "False", "MirrorY": "False"},
     )
     root.append(ET.Comment(f" {job.name}: stage {pen_set.stage_number}, set {pen_set.number}; material {job.material} "))
+    root.append(ET.Comment(f" {focus_note(job, pen_set, machine)} "))
     for pen in pen_set.pens:
         root.append(_cut_setting(pen, machine))
     for pen in pen_set.pens:
@@ -50,6 +57,20 @@ def render(job: "Job", pen_set: "PenSet", machine: "Machine") -> bytes:
             root.append(_shape(pen, path))
     ET.indent(root)
     return ET.tostring(root, encoding="utf-8", xml_declaration=True) + b"\n"
+
+
+def focus_note(job: "Job", pen_set: "PenSet", machine: "Machine") -> str:
+    """Where to focus for the set, and where each defocused layer's focus lies (mm above the bed)."""
+    top = top_of_stack(job, pen_set)
+    text = f"focus: the top of the stack, {num(top)} mm above the bed"
+    for pen in pen_set.pens:
+        if pen.z_offset:
+            if machine.per_pen_z:
+                how = f"zOffset {num(machine.z_sign * pen.z_offset)}"
+            else:
+                how = f"table lowered {num(-pen.z_offset)} mm by hand"
+            text += f"; {pen.name}: {how}, focus {num(focus_height(job, pen_set, pen))} mm above the bed"
+    return text
 
 
 def _cut_setting(pen: "Pen", machine: "Machine") -> ET.Element:

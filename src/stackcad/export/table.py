@@ -14,7 +14,7 @@ import io
 from typing import TYPE_CHECKING
 
 from ..job.pens import set_energy_problems
-from .las import zdisp
+from .las import focus_height, zdisp
 from .units import mm_per_min, num, per_mille, speed_percent
 
 if TYPE_CHECKING:
@@ -24,8 +24,10 @@ if TYPE_CHECKING:
 
 COLUMNS = (
     "pen", "colour", "operation", "sheets", "depth mm", "power %", "speed mm/s",
-    "machine speed", "PPI", "Z mm", "machine Z", "mode", "air", "passes", "paths", "length mm",
+    "machine speed", "PPI", "Z mm", "machine Z", "focus mm", "mode", "air", "passes", "paths", "length mm",
 )
+"""``focus mm``: where the pen's focus lies, mm above the bed (the stage's focus, the top of
+the stack, plus its defocus)."""
 
 
 def rows(job: "Job", pen_set: "PenSet", machine: "Machine") -> list[tuple[str, ...]]:
@@ -43,6 +45,7 @@ def rows(job: "Job", pen_set: "PenSet", machine: "Machine") -> list[tuple[str, .
             str(pen.ppi),
             num(pen.z_offset, 2),
             machine_z(job, pen_set, pen, machine),
+            num(focus_height(job, pen_set, pen), 2),
             "vector",
             "on" if pen.air else "off",
             str(pen.passes),

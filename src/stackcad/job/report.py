@@ -1,5 +1,10 @@
 """The human-readable report of a job: operations, stages, joint strengths, warnings.
 
+Stages are the operator's steps (``Stage.steps``, written by the planner from the
+simulation of its plan: PROCESS.md "Stages"), each stage's focus height, and after the last
+stage what comes out. ``stage_steps`` and ``stage_focus`` also serve stages without steps
+(made by hand, or read from an older job.json): the steps their sheets imply.
+
 Joint strength follows the paper's measurements: a weld holds ``weld_strength_kpa`` over
 a ``joint_width`` wide path, a heal ``heal_strength_kpa`` (PROCESS.md). A joint is the
 fused length between one body's material in two adjacent sheets, read along each path
@@ -12,7 +17,8 @@ import math
 from collections import Counter
 from dataclasses import dataclass
 
-from ..process.ops import KINDS
+from ..process.ops import KINDS, Stage, piece_text, stack_height, step_sentences
+from ..process.ops import stage_steps as steps_of
 
 MIN_JOINT_N = 10.0
 """Joints weaker than this (about 1 kg) are flagged."""
@@ -84,10 +90,7 @@ def report(job, outcome=None) -> str:
         length = sum(op.length for op in job.ops if op.kind == kind)
         if length:
             lines.append(f"  {kind:8s} {length:9.1f} mm of path")
-    lines.append(f"stages: {len(job.stages)}")
-    for s in job.stages:
-        n = sum(1 for op in job.ops if op.stage == s.index)
-        lines.append(f"  stage {s.index + 1}: sheets {s.sheets[0]}-{s.sheets[-1]}, {n} ops. {s.instructions}")
+    lines += stage_lines(job, outcome)
     lines += time_lines(job)
     js = joints(job)
     if js:
@@ -106,6 +109,70 @@ def report(job, outcome=None) -> str:
     if outcome is not None:
         lines.append("verify: " + ("ok" if outcome.ok else "FAILED"))
     return "\n".join(lines)
+
+
+def stage_lines(job, outcome=None) -> list[str]:
+    """Per stage: its sheets, focus and numbered steps (for the job's machine); then what to
+    take out after the last stage."""
+    per_pen_z = _per_pen_z(job)
+    lines = [f"stages: {len(job.stages)}"]
+    for s in job.stages:
+        n = sum(1 for op in job.ops if op.stage == s.index)
+        span = f"sheet {s.sheets[0]}" if len(s.sheets) == 1 else f"sheets {s.sheets[0]}-{s.sheets[-1]}"
+        lines.append(f"  stage {s.index + 1}: {span}, {n} ops, focus {stage_focus(job, s):g} mm above the bed")
+        if s.reason:
+            lines.append(f"    why a stage: {s.reason}")
+        steps = stage_steps(job, s, per_pen_z)
+        if not s.steps:  # made by hand or read from an older file: its own words, then what its sheets imply
+            if s.instructions:
+                lines.append(f"    {s.instructions}")
+            if outcome is not None and s is not job.stages[0]:
+                previous = job.stages[job.stages.index(s) - 1]
+                lines += [f"    the simulation lifts out {piece_text(lift.to_dict())}"
+                          for lift in outcome.lifted_after(previous.index)]
+            steps = [step for step in steps if step["do"] != "lay"]
+        conditional = per_pen_z is None
+        lines += [f"    {k}. {text}" for k, text in enumerate(step_sentences(steps, conditional), start=1)]
+    out = final_pieces(job, outcome)
+    if out:
+        lines.append(f"after stage {job.stages[-1].index + 1}, take out:")
+        lines += [f"  {piece_text(p)}" for p in out]
+    return lines
+
+
+def stage_focus(job, stage: Stage) -> float:
+    """Height (mm above the bed) of the top of the stack in ``stage``: its own ``focus``, or
+    the thicknesses of its sheets summed."""
+    return stage.focus if stage.focus is not None else stack_height(job.thicknesses, stage.sheets)
+
+
+def stage_steps(job, stage: Stage, per_pen_z: bool | None = None) -> list[dict]:
+    """The manual steps of ``stage`` on a machine with (``per_pen_z``) or without per-pen Z
+    (None: all); for a stage without steps, the ones its sheets and heals imply
+    (``process.ops.stage_steps``)."""
+    heals = any(op.kind == "heal" for op in job.ops_in(stage.index))
+    return steps_of(job.stages, stage, job.thicknesses, heals, job.process.heal_defocus, per_pen_z)
+
+
+def final_pieces(job, outcome=None) -> list[dict]:
+    """What comes out after the last stage, bodies first: from ``outcome`` when given, else
+    as the last stage records it (``Stage.out``)."""
+    if outcome is not None:
+        from ..simulate.outcome import piece_dict
+
+        return [piece_dict(p, bodies=True) for p in outcome.pieces]
+    return list(job.stages[-1].out) if job.stages else []
+
+
+def _per_pen_z(job) -> bool | None:
+    """Whether the job's machine sets Z per pen; None if its profile cannot be read."""
+    from ..errors import StackError
+    from ..machine.profiles import as_machine
+
+    try:
+        return as_machine(None, job.machine).per_pen_z
+    except StackError:
+        return None
 
 
 def time_lines(job) -> list[str]:

@@ -1,5 +1,9 @@
 """Job time: the estimate, and a lower bound that no order of the same paths can beat.
 
+Manual steps (``JobTime.manual``): each of the operator's steps (``Stage.steps`` on the
+machine: lay a sheet, take a piece out, focus, lower or raise the table) is allowed the
+machine profile's ``manual_step_seconds``, reported apart from the laser time.
+
 The time model (the only one: export and ``Job.estimate`` take ``run_time(...).seconds``). A pen set
 runs its toolpaths in order (``PenSet.runs``), starting with the head at the origin:
 
@@ -51,6 +55,8 @@ from dataclasses import astuple, dataclass
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
+
+from ..process.ops import stage_steps
 
 if TYPE_CHECKING:
     from ..machine.profiles import Machine
@@ -129,28 +135,68 @@ class RunTime:
 
 @dataclass(frozen=True)
 class JobTime:
-    """A job's time on one machine: per stage (in run order) and in total."""
+    """A job's time on one machine: laser time per stage (in run order) and in total, and
+    apart from it the allowance for the operator's manual steps (``Stage.steps``: laying
+    sheets, taking pieces out, focusing, moving the table), ``step_seconds`` each (the
+    machine profile's ``manual_step_seconds``)."""
 
     machine: str
     stages: tuple[tuple["Stage", RunTime], ...]
+    manual: tuple[tuple[int, int], ...] = ()
+    """(stage index, manual steps of that stage), every stage in run order."""
+    step_seconds: float = 0.0
 
     @property
     def total(self) -> RunTime:
+        """The laser time (manual steps not included)."""
         return sum((t for _, t in self.stages), RunTime())
 
+    @property
+    def manual_steps(self) -> int:
+        return sum(n for _, n in self.manual)
+
+    @property
+    def manual_seconds(self) -> float:
+        """The allowance for the manual steps."""
+        return self.manual_steps * self.step_seconds
+
+    @property
+    def all_seconds(self) -> float:
+        """Laser time and manual steps together."""
+        return self.total.seconds + self.manual_seconds
+
     def to_dict(self) -> dict:
-        """The ``extras["time"]`` entry of job.json: total and per-stage figures, seconds and mm."""
+        """The ``extras["time"]`` entry of job.json: total and per-stage figures, seconds and
+        mm (``seconds`` is laser time), then the manual steps' allowance and the sum of both."""
+        steps = dict(self.manual)
         return {
             "machine": self.machine,
             **self.total.to_dict(),
-            "stages": [{"stage": s.index, **t.to_dict()} for s, t in self.stages],
+            "stages": [
+                {"stage": s.index, **t.to_dict(), "manual_steps": steps.get(s.index, 0)} for s, t in self.stages
+            ],
+            "manual_steps": self.manual_steps,
+            "manual_step_seconds": round(self.step_seconds, 1),
+            "manual_seconds": round(self.manual_seconds, 1),
+            "total_seconds": round(self.all_seconds, 1),
         }
 
     def lines(self) -> list[str]:
-        """The report's lines: total, then each stage when there are several."""
+        """The report's lines: laser time in total, then each stage when there are several;
+        then the manual steps' allowance, and both together."""
         out = [f"time on {self.machine}: {describe(self.total)}"]
         if len(self.stages) > 1:
             out += [f"  stage {s.index + 1}: {describe(t)}" for s, t in self.stages]
+        if self.manual:
+            per = ", ".join(f"stage {i + 1}: {n}" for i, n in self.manual) if len(self.manual) > 1 else ""
+            out.append(
+                f"manual steps: {self.manual_steps} at {fmt_time(self.step_seconds)} each, "
+                f"{fmt_time(self.manual_seconds)} (not laser time{'; ' + per if per else ''})"
+            )
+            out.append(
+                f"in all: {fmt_time(self.all_seconds)} (laser {fmt_time(self.total.seconds)} + manual "
+                f"{fmt_time(self.manual_seconds)})"
+            )
         return out
 
 
@@ -173,7 +219,21 @@ def job_time(job: "Job", machine=None, material=None) -> JobTime:
     for pen_set in job.pen_plan(machine, material):
         i = pen_set.stage.index
         by_stage[i] = by_stage.get(i, RunTime()) + run_time(pen_set, machine)
-    return JobTime(machine.name, tuple((s, by_stage[s.index]) for s in job.stages if s.index in by_stage))
+    defocus = job.process.heal_defocus
+    manual = tuple(
+        (s.index, len(stage_steps(job.stages, s, job.thicknesses, _heals(job, s), defocus, machine.per_pen_z)))
+        for s in job.stages
+    )
+    return JobTime(
+        machine.name,
+        tuple((s, by_stage[s.index]) for s in job.stages if s.index in by_stage),
+        manual,
+        machine.manual_step_seconds,
+    )
+
+
+def _heals(job: "Job", stage: "Stage") -> bool:
+    return any(op.kind == "heal" for op in job.ops_in(stage.index))
 
 
 def run_time(pen_set: "PenSet", machine: "Machine", bound: bool = True) -> RunTime:

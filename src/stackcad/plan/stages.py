@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from shapely.ops import unary_union
+
 from ..errors import PlanError, fmt_point
 from ..model.sheetmap import SheetMap, WeldRequest
 from ..process.constants import Process
-from ..process.ops import Op, Stage
+from ..process.ops import Op, Stage, fill_stage, operator_steps
 from ..simulate import simulate
+from ..simulate.outcome import piece_dict, sheets_text
 from .arrangement import MIN_WELD_AREA
 from .stage import Hint, StagePlanner
 
@@ -51,7 +54,7 @@ def plan(
             continue
         outcome = simulate(maps, ops, stage_list, process)
         if outcome.ok:
-            _describe_removals(maps, stage_list)
+            _describe_removals(maps, stage_list, outcome, ops, process)
             return ops, stage_list, [p.message for p in outcome.warnings]
         trapped = {}
         for p in outcome.errors:
@@ -150,26 +153,48 @@ def _stages(breaks: set[int], n: int, reasons: dict[int, str]) -> list[Stage]:
     return out
 
 
-def _describe_removals(maps: list[SheetMap], stages: list[Stage]) -> None:
-    """Say what surplus to take out before each later stage (loose surplus with no body above)."""
-    for prev, stage in zip(stages, stages[1:]):
-        items = []
-        for sheet in prev.sheets:
-            for r in maps[sheet].regions:
-                if r.label is not None:
-                    continue
-                covered = any(
-                    rr.label is not None and rr.polygon.intersection(r.polygon).area > MIN_WELD_AREA
-                    for j in range(sheet + 1, prev.top + 1)
-                    for rr in maps[j].regions
-                )
-                if covered or r.polygon.area >= 0.5 * maps[sheet].width * maps[sheet].height:
-                    continue
-                p = r.polygon.representative_point()
-                items.append(f"sheet {sheet} at {fmt_point(p.x, p.y)} ({r.polygon.area:.0f} mm^2)")
-        removal = "Remove the loose surplus" + (": " + "; ".join(items) if items else "") + ". "
-        why = f" (Why a new stage: {stage.reason}.)" if stage.reason else ""
-        stage.instructions = removal + stage.instructions + why
+def _describe_removals(maps: list[SheetMap], stages: list[Stage], outcome, ops: list[Op], process: Process) -> None:
+    """Each stage's operator steps from the simulation of the final plan (``outcome``): the
+    pieces it lifts out at the break before the stage (each once; ``forces_break`` on those
+    that must come out there: trapped under a later sheet's body, or in the way of what
+    follows, the job failing with them left in), the sheets to lay, the focus, and the table
+    moves around the heals' defocused pass; the last stage also lists what comes out."""
+    thickness = [m.thickness for m in maps]
+    healed = {op.stage for op in ops if op.kind == "heal"}
+    previous = None
+    for stage in stages:
+        remove = []
+        for lift in outcome.lifted_after(previous.index) if previous is not None else ():
+            entry = _removal(maps, lift, previous.top, process.kerf)
+            if not entry["forces_break"]:  # in the way of what follows? leave it in and see
+                left_in = simulate(maps, ops, stages, process, keep=[(previous.index, lift.point)])
+                if not left_in.ok:
+                    entry["forces_break"] = True
+                    entry["why"] = f"left in, {left_in.errors[0].message}"
+            remove.append(entry)
+        top = -1 if previous is None else previous.top
+        steps = operator_steps(stage, top, thickness, remove, stage.index in healed, process.heal_defocus)
+        fill_stage(stage, steps, remove)
+        previous = stage
+    stages[-1].out = [piece_dict(p, bodies=True) for p in outcome.pieces]
+
+
+def _removal(maps: list[SheetMap], lift, top: int, kerf: float) -> dict:
+    """A lifted piece as ``Stage.remove`` holds it; ``forces_break`` where it would be trapped
+    had it stayed in (body material of a later sheet over it, body material under it)."""
+    entry = lift.to_dict()
+    footprint = unary_union([poly for _, poly in lift.piece.cells]).buffer(-kerf)
+    over: dict[str, list[int]] = {}
+    for j in range(top + 1, len(maps)):
+        for r in maps[j].regions:
+            if r.label is not None and r.polygon.intersection(footprint).area > MIN_WELD_AREA:
+                over.setdefault(r.label, []).append(j)
+    entry["forces_break"] = bool(over and lift.under)
+    if entry["forces_break"]:
+        above = " and ".join(f"body '{b}' in {sheets_text(s)}" for b, s in sorted(over.items()))
+        below = " and ".join(f"body '{b}'" for b in lift.under)
+        entry["why"] = f"it would be trapped under {above}, with {below} below"
+    return entry
 
 
 # ----------------------------------------------------------------------------------------

@@ -1,5 +1,7 @@
 """The job picture: every stage from above, its ops coloured by kind over the bodies'
-footprints."""
+footprints; in the panel of each stage after a break, the pieces to take out before it
+(what the simulation lifts out, hatched; the one that forces the break darker), numbered
+as in the stage's steps."""
 
 from __future__ import annotations
 
@@ -8,7 +10,7 @@ import math
 from shapely.geometry.polygon import orient
 
 from ..process.ops import KINDS
-from .style import OP_COLOURS, OP_STYLE, Drawing, polygon_patch, polys
+from .style import OP_COLOURS, OP_STYLE, REMOVE_COLOUR, Drawing, polygon_patch, polys
 
 
 class Toolpaths:
@@ -51,6 +53,7 @@ class Toolpaths:
         job = self.job
         maps = self.d.sheet_maps
         simplify = max(self.w, self.h) / 4000
+        lifted = removals(job)
         backdrop = []
         for st in job.stages:
             dx, dy = self.offset(st.index)
@@ -68,13 +71,16 @@ class Toolpaths:
                     )
             n_ops = len(job.ops_in(st.index))
             what = f"sheet {st.sheets[0]}" if len(st.sheets) == 1 else f"sheets {st.sheets[0]}-{st.sheets[-1]}"
+            taken = lifted.get(st.index, [])
+            first = f"; remove {len(taken)} piece{'s' if len(taken) != 1 else ''} first" if taken else ""
             ax.text(
-                dx, dy + self.h + 0.25 * self.title, f"stage {st.index + 1}: {what}, {n_ops} ops",
+                dx, dy + self.h + 0.25 * self.title, f"stage {st.index + 1}: {what}, {n_ops} ops{first}",
                 fontsize=9, color="#333333", va="bottom", ha="left",
             )
         coll = PatchCollection(backdrop, match_original=True, zorder=1)
         coll.set_gid("toolpath-backdrop")
         ax.add_collection(coll)
+        removal = self._removals(ax, lifted, simplify)
         handles = []
         for kind in KINDS:
             ops = [op for op in job.ops if op.kind == kind]
@@ -94,6 +100,7 @@ class Toolpaths:
                 label=f"{kind}: {len(ops)} path{'s' if len(ops) != 1 else ''}, {length:,.0f} mm",
             )
             handles.append(h)
+        handles += removal  # the removals' swatch last, after the op kinds
         w_all, h_all = self.extent()
         pad = 0.02 * max(w_all, h_all)
         ax.set_xlim(-pad, w_all + pad)
@@ -107,3 +114,54 @@ class Toolpaths:
         )
         for h, kind in zip(leg.legend_handles, KINDS):
             h.set_gid(f"legend-op-{kind}")
+        if lifted:
+            leg.legend_handles[-1].set_gid("legend-remove")
+
+    def _removals(self, ax, lifted: dict, simplify: float) -> list:
+        """Hatch the pieces to take out before each stage in its panel, numbered in step
+        order; a legend handle for them, or none."""
+        from matplotlib.collections import PatchCollection
+        from matplotlib.patches import Patch
+        from shapely.ops import unary_union
+
+        if not lifted:
+            return []
+        for index, pieces in lifted.items():
+            dx, dy = self.offset(index)
+            patches = []
+            for number, (piece, forces) in enumerate(pieces, start=1):
+                style = {
+                    "facecolor": REMOVE_COLOUR, "edgecolor": REMOVE_COLOUR, "alpha": 0.55 if forces else 0.25,
+                    "hatch": "////", "linewidth": 1.0 if forces else 0.6,
+                }
+                for poly in polys(unary_union([cell for _, cell in piece.cells])):
+                    poly = orient(poly.simplify(simplify, preserve_topology=True), 1.0)
+                    rings = [[(x + dx, y + dy) for x, y in poly.exterior.coords]]
+                    rings += [[(x + dx, y + dy) for x, y in h.coords] for h in poly.interiors]
+                    patches.append(polygon_patch(rings, style))
+                x, y = piece.location
+                ax.text(x + dx, y + dy, str(number), fontsize=7, color="#7a0000", ha="center", va="center", zorder=6)
+            coll = PatchCollection(patches, match_original=True, zorder=1.5)
+            coll.set_gid(f"remove-stage-{index + 1}")
+            ax.add_collection(coll)
+        return [Patch(facecolor=REMOVE_COLOUR, edgecolor=REMOVE_COLOUR, alpha=0.4, hatch="////",
+                      label="take out before the stage (darker: why it breaks)")]
+
+
+def removals(job) -> dict[int, list]:
+    """Per stage index after a break, the pieces the simulation lifts out before it, in
+    order, each with whether it forces the break (from the stage's ``remove``). Simulates
+    the job: only a job of several stages has any."""
+    stages = sorted(job.stages, key=lambda s: s.index)
+    if len(stages) < 2:
+        return {}
+    outcome = job.simulate()
+    out: dict[int, list] = {}
+    for before, stage in zip(stages, stages[1:]):
+        flags = [bool(r.get("forces_break")) for r in stage.remove]
+        taken = outcome.lifted_after(before.index)
+        if len(flags) != len(taken):
+            flags = [False] * len(taken)
+        if taken:
+            out[stage.index] = [(lift.piece, forces) for lift, forces in zip(taken, flags)]
+    return out

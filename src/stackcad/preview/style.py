@@ -35,6 +35,10 @@ SURPLUS_COLOUR = "#b8c4d0"
 """Surplus (faint, see-through in the exploded view)."""
 
 
+REMOVE_COLOUR = "#d0342c"
+"""Pieces to take out at a stage break (hatched, in the toolpath panel of the next stage)."""
+
+
 OP_STYLE: dict[str, dict[str, Any]] = {
     # heals are wide halos under their parent cut; releases dashed over their parent
     "heal": {"linewidths": 3.2, "alpha": 0.55, "zorder": 2},

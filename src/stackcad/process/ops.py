@@ -20,7 +20,7 @@ direction of travel through ``points`` (for a closed counter-clockwise path, lef
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, Sequence
 
 from shapely.geometry import LinearRing, LineString
 
@@ -89,27 +89,57 @@ class Op:
         )
 
 
+PER_PEN_Z = "per-pen Z"
+"""The ``unless`` of a step a machine with per-pen Z does by itself (the table moves around
+a heal's defocused pass: its pen carries the Z offset)."""
+STEP_KINDS: tuple[str, ...] = ("remove", "lay", "focus", "lower table", "raise table")
+"""What a manual step does (``step["do"]``), PROCESS.md "Stages"."""
+
+
 @dataclass
 class Stage:
-    """One run of the laser over the sheets present; ``instructions`` come before it."""
+    """One run of the laser over the sheets present.
+
+    ``steps`` are the operator's manual steps before and during the stage, in order, as
+    plain dicts (``{"do": kind, ...}``, ``STEP_KINDS``; docs/job-format.md); ``instructions``
+    is their text (``steps_text``). ``remove`` lists the pieces the simulation lifts out at
+    the break before the stage, ``focus`` the height (mm above the bed) of the top of the
+    stack in it, and ``out`` (last stage only) the pieces that come out at the end.
+    Stages made by hand or read from an older job.json may have none of these.
+    """
 
     index: int
     sheets: list[int]
     instructions: str = ""
     reason: str = ""
-    removes: list[str] = field(default_factory=list)
+    focus: float | None = None
+    remove: list[dict] = field(default_factory=list)
+    steps: list[dict] = field(default_factory=list)
+    out: list[dict] = field(default_factory=list)
 
     @property
     def top(self) -> int:
         return max(self.sheets)
 
+    def steps_for(self, per_pen_z: bool) -> list[dict]:
+        """The steps on a machine with or without per-pen Z (it does the ``unless`` ones itself)."""
+        return [s for s in self.steps if not (per_pen_z and s.get("unless") == PER_PEN_Z)]
+
     def to_dict(self) -> dict:
-        return {
+        out = {
             "index": self.index,
             "sheets": list(self.sheets),
             "instructions": self.instructions,
             "reason": self.reason,
         }
+        if self.focus is not None:
+            out["focus"] = round(self.focus, 6)
+        if self.steps:
+            out["remove"] = [dict(r) for r in self.remove]
+            out["steps"] = [dict(s) for s in self.steps]
+        if self.out:
+            out["out"] = [dict(p) for p in self.out]
+        return out
 
     @classmethod
     def from_dict(cls, d: dict) -> "Stage":
@@ -118,4 +148,167 @@ class Stage:
             sheets=[int(s) for s in d["sheets"]],
             instructions=d.get("instructions", ""),
             reason=d.get("reason", ""),
+            focus=float(d["focus"]) if d.get("focus") is not None else None,
+            remove=[dict(r) for r in d.get("remove", [])],
+            steps=[dict(s) for s in d.get("steps", [])],
+            out=[dict(p) for p in d.get("out", [])],
         )
+
+
+# ----------------------------------------------------------------------------------------
+# the operator's steps (PROCESS.md, "Stages")
+
+
+def stack_height(thickness: Sequence[float], sheets: Sequence[int]) -> float:
+    """Height (mm above the bed) of the top of the stack of ``sheets``: their thicknesses summed."""
+    return float(sum(thickness[i] for i in sheets))
+
+
+def operator_steps(
+    stage: Stage,
+    previous_top: int,
+    thickness: Sequence[float],
+    remove: Sequence[dict] = (),
+    heals: bool = False,
+    defocus: float = 3.0,
+) -> list[dict]:
+    """The manual steps before and during ``stage``, in order: take out ``remove`` (the
+    pieces lifted at the break before it), lay the sheets above ``previous_top``, focus on
+    the top of the stack; with ``heals``, on machines without per-pen Z, lower the table by
+    ``defocus`` before the defocused pass and raise it back (and focus again) after it."""
+    height = round(stack_height(thickness, stage.sheets), 6)
+    steps = [{"do": "remove", **dict(r)} for r in remove]
+    for sheet in range(previous_top + 1, stage.top + 1):
+        steps.append({"do": "lay", "sheet": sheet, "thickness": thickness[sheet], "on": "bed" if sheet == 0 else "top"})
+    steps.append({"do": "focus", "height": height})
+    if heals and defocus:
+        d = round(defocus, 6)
+        lower = {"do": "lower table", "mm": d, "height": round(height + d, 6), "before": "heal defocus"}
+        steps.append({**lower, "unless": PER_PEN_Z})
+        steps.append({"do": "raise table", "mm": d, "height": height, "after": "heal defocus", "unless": PER_PEN_Z})
+    return steps
+
+
+def stage_steps(
+    stages: Sequence[Stage],
+    stage: Stage,
+    thickness: Sequence[float],
+    heals: bool = False,
+    defocus: float = 3.0,
+    per_pen_z: bool | None = None,
+) -> list[dict]:
+    """The manual steps of ``stage`` (one of ``stages``) on a machine with (``per_pen_z``) or
+    without per-pen Z (None: all, the table moves marked ``unless``). A stage without steps
+    (made by hand, or read from an older job.json) gets the ones its sheets and ``heals``
+    imply: lay, focus, the table moves; its removals were not recorded."""
+    steps = list(stage.steps)
+    if not steps:
+        k = list(stages).index(stage) if stage in stages else 0
+        previous = stages[k - 1].top if k else -1
+        steps = operator_steps(stage, previous, thickness, (), heals, defocus)
+    if per_pen_z is None:
+        return steps
+    return Stage(stage.index, stage.sheets, steps=steps).steps_for(per_pen_z)
+
+
+def fill_stage(stage: Stage, steps: list[dict], remove: Sequence[dict] = ()) -> Stage:
+    """Give ``stage`` its steps, removals and focus, and the instructions written from them."""
+    stage.remove = [dict(r) for r in remove]
+    stage.steps = steps
+    stage.focus = next((s["height"] for s in steps if s["do"] == "focus"), stage.focus)
+    stage.instructions = steps_text(steps, stage.reason)
+    return stage
+
+
+def steps_text(steps: Sequence[dict], reason: str = "", conditional: bool = True) -> str:
+    """The steps as sentences, in order (``step_sentences``), then why the stage exists.
+    ``conditional``: say which steps a machine with per-pen Z leaves out."""
+    out = step_sentences(steps, conditional)
+    if reason:
+        out.append(f"(Why a new stage: {reason}.)")
+    return " ".join(out)
+
+
+def step_sentences(steps: Sequence[dict], conditional: bool = True) -> list[str]:
+    """One sentence per step, consecutive sheets laid in one."""
+    out: list[str] = []
+    k = 0
+    while k < len(steps):
+        run = 1
+        if steps[k]["do"] == "lay":
+            while k + run < len(steps) and steps[k + run]["do"] == "lay" and steps[k + run]["on"] == "top":
+                run += 1
+            out.append(lay_text(steps[k : k + run]))
+        else:
+            out.append(step_text(steps[k], conditional))
+        k += run
+    return out
+
+
+def step_text(step: dict, conditional: bool = True) -> str:
+    """One step as a sentence."""
+    do = step["do"]
+    if do == "remove":
+        return removal_text(step) + "."
+    if do == "lay":
+        return lay_text([step])
+    if do == "focus":
+        return f"Focus the laser on the top of the stack, {_mm(step['height'])} above the bed."
+    if_no_z = "If the machine has no per-pen Z: " if conditional and step.get("unless") == PER_PEN_Z else ""
+    if do == "lower table":
+        text = (
+            f"Lower the table by {_mm(step['mm'])} before the {step.get('before', 'heal defocus')} pass "
+            f"(focus {_mm(step['mm'])} above the stack, {_mm(step['height'])} above the bed)."
+        )
+    elif do == "raise table":
+        text = (
+            f"Raise the table by {_mm(step['mm'])} after the {step.get('after', 'heal defocus')} pass and "
+            f"focus again on the top of the stack, {_mm(step['height'])} above the bed."
+        )
+    else:
+        text = f"{do.capitalize()}: " + ", ".join(f"{k} {v}" for k, v in step.items() if k != "do") + "."
+    return if_no_z + (text[0].lower() + text[1:] if if_no_z else text)
+
+
+def removal_text(piece: dict) -> str:
+    """``Remove the surplus in sheet 1 at (97.5, 55.0) (770 mm^2)``, and why, without a full stop."""
+    return "Remove " + piece_text(piece)
+
+
+def piece_text(piece: dict) -> str:
+    """``the surplus in sheet 1 at (97.5, 55.0) (770 mm^2)`` (or the bodies it holds), and why
+    it forces a stage break where it does."""
+    what = "the surplus" if not piece.get("bodies") else " + ".join(f"body '{b}'" for b in piece["bodies"])
+    x, y = piece["point"]
+    text = f"{what} in {_sheets(piece['sheets'])} at ({x:.1f}, {y:.1f}) ({piece['area']:.0f} mm^2)"
+    if piece.get("forces_break"):
+        text += ": " + (piece.get("why") or "it would be trapped") + "; it must come out at this break"
+    return text
+
+
+def lay_text(steps: Sequence[dict]) -> str:
+    """Laying consecutive sheets, as one sentence."""
+    sheets = [s["sheet"] for s in steps]
+    thick = sorted({s["thickness"] for s in steps})
+    what = _sheets(sheets)
+    if len(thick) == 1:
+        size = _mm(thick[0]) + (" each" if len(sheets) > 1 else "")
+    else:
+        size = "/".join(_mm(t) for t in thick)
+    order = ", bottom first," if len(sheets) > 1 else ","
+    if steps[0]["on"] == "bed":
+        return f"Lay {what} ({size}) on the bed{order} aligned to the origin corner."
+    return f"Lay {what} ({size}) on top{order} aligned with the sheets below."
+
+
+def _sheets(sheets: Sequence[int]) -> str:
+    sheets = sorted(sheets)
+    if len(sheets) == 1:
+        return f"sheet {sheets[0]}"
+    if sheets == list(range(sheets[0], sheets[-1] + 1)):
+        return f"sheets {sheets[0]}-{sheets[-1]}"
+    return "sheets " + ", ".join(map(str, sheets))
+
+
+def _mm(value: float) -> str:
+    return f"{value:g} mm"

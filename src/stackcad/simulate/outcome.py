@@ -68,6 +68,44 @@ class Piece:
 
 
 @dataclass(frozen=True)
+class Lifted:
+    """A surplus piece the user takes out at the stage break after stage ``stage``, as the
+    simulation lifts it (nothing lies on it: PROCESS.md, "Stages")."""
+
+    stage: int
+    """Index of the stage it is lifted out after."""
+    piece: Piece
+    under: tuple[str, ...] = ()
+    """Bodies with material under it when it is lifted (sorted)."""
+
+    @property
+    def sheets(self) -> tuple[int, ...]:
+        return self.piece.sheets
+
+    @property
+    def point(self) -> tuple[float, float]:
+        """A point inside it (inside its largest cell)."""
+        return self.piece.location
+
+    @property
+    def area(self) -> float:
+        """Material area summed over its sheets (mm²)."""
+        return self.piece.area
+
+    def to_dict(self) -> dict:
+        """``{"sheets", "point", "area"}``, what job.json's ``stages[i].remove`` holds."""
+        return piece_dict(self.piece)
+
+
+def piece_dict(piece: Piece, bodies: bool = False) -> dict:
+    """A piece as job.json writes it: its sheets, a point inside it, its area (mm², 0.1);
+    with ``bodies``, the bodies it holds first."""
+    x, y = piece.location
+    head = {"bodies": list(piece.bodies)} if bodies else {}
+    return {**head, "sheets": list(piece.sheets), "point": [round(x, 3), round(y, 3)], "area": round(piece.area, 1)}
+
+
+@dataclass(frozen=True)
 class Problem:
     """One way the outcome differs from the design."""
 
@@ -90,8 +128,17 @@ class Outcome:
 
     pieces: list[Piece]
     problems: list[Problem]
-    removed: list[tuple[int, str]] = field(default_factory=list)
-    """(stage index, description) of each surplus piece lifted out after that stage."""
+    lifted: list[Lifted] = field(default_factory=list)
+    """Each surplus piece lifted out at a stage break, in the order it was lifted."""
+
+    @property
+    def removed(self) -> list[tuple[int, str]]:
+        """(stage index, description) of each surplus piece lifted out after that stage."""
+        return [(lift.stage, lift.piece.describe()) for lift in self.lifted]
+
+    def lifted_after(self, stage: int) -> list[Lifted]:
+        """The pieces lifted out at the break after stage ``stage`` (its index)."""
+        return [lift for lift in self.lifted if lift.stage == stage]
 
     @property
     def ok(self) -> bool:

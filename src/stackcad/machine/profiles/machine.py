@@ -61,6 +61,8 @@ class Machine:
         travel_speed: rapid move speed (mm/s), for time estimates.
         acceleration: mm/s^2, for time estimates.
         pierce_time: seconds lost at the start of each path, for time estimates.
+        manual_step_seconds: seconds allowed for each manual step (laying a sheet, taking
+            a piece out, focusing, moving the table), for time estimates.
         pens: how many distinct settings one file may carry.
         max_passes: how many passes stackcad may split a pen into to keep its energy
             per mm where one pass on the speed steps cannot (1: never split).
@@ -99,6 +101,7 @@ class Machine:
     source: str
     min_power: float = 0.0
     max_passes: int = 1
+    manual_step_seconds: float = 30.0
 
     @classmethod
     def from_table(cls, top: Table, name: str, source: str) -> "Machine":
@@ -154,6 +157,7 @@ class Machine:
             source=source,
             min_power=top.number("min_power", 0.0, minimum=0.0, maximum=100.0),
             max_passes=pens_t.integer("max_passes", 1, minimum=1),
+            manual_step_seconds=top.number("manual_step_seconds", 30.0, minimum=0.0),
         )
         for table in (bed_t, pens_t, las_t, gcode_t, top):
             table.finish()
