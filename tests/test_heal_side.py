@@ -91,3 +91,27 @@ def test_mirrored_and_turned_designs_plan_the_same(jobs, name):
         t = turned.estimate()
         assert seconds is None or t == pytest.approx(seconds, rel=0.01), f"{where}: {t:.1f} s, not {seconds:.1f} s"
         counts, seconds = kinds, t
+
+
+def _tab_beside_a_heal(gap: float):
+    """A top plate overhanging its base (the base's cut is healed in the top sheet) with a
+    loose tab in the top sheet ``gap`` mm outside the base's outline."""
+    from build123d import Pos, Rectangle
+
+    from stackcad import Stack
+
+    stack = Stack(sheets=2, thickness=3, size=(80, 60), name="keepout")
+    stack.extrude(Pos(30, 30) * Rectangle(20, 20), sheets=0, name="base")
+    tab = Pos(40 + gap + 2.5, 30) * Rectangle(5, 6)
+    stack.extrude(Pos(40, 30) * Rectangle(50, 40) - tab, sheets=1, name="top")
+    stack.loosen(stack.extrude(tab, sheets=1, name="tab"))
+    return stack
+
+
+def test_no_heal_passes_within_the_keepout_of_another_body():
+    from stackcad.errors import PlanError
+
+    with pytest.raises(PlanError, match=r"heal of sheet 1 .* from body 'tab', nearer than the 0.6 mm .*move the parts apart"):
+        _tab_beside_a_heal(0.3).compile()
+    job = _tab_beside_a_heal(1.0).compile()
+    assert job.verify().ok and [op.sheet for op in job.ops if op.kind == "heal"] == [1]

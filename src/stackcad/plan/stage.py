@@ -313,6 +313,7 @@ class StagePlanner:
                     continue
                 closed = abs((b - a) - path.length) < 1e-6 and is_ring(path)
                 side = self._heal_side(piece, near)
+                self._check_keepout(piece, side, parents[pi])
                 pts = list(piece.coords)
                 if closed:
                     pts = pts[:-1]
@@ -350,6 +351,25 @@ class StagePlanner:
                 intact = len(hits[0]) == 0
             scores[side] = intact
         return "right" if scores["right"] and not scores["left"] else "left"
+
+    def _check_keepout(self, piece: LineString, side: str, parent: Op) -> None:
+        """No heal comes nearer than ``heal_keepout`` to another body in its sheet: the
+        defocused pass could weld a loose part there to the healed one."""
+        healed = {self.arrangement.label(self.top, p) for p in side_points(piece, self.process.heal_offset / 2)[0]}
+        healed |= {self.arrangement.label(self.top, p) for p in side_points(piece, self.process.heal_offset / 2)[1]}
+        keep = self.process.heal_keepout
+        for region in self.maps[self.top].regions:
+            if region.label is None or region.label in healed:
+                continue
+            gap = region.polygon.distance(piece)
+            if gap < keep - 1e-6:
+                at = piece.interpolate(piece.project(region.polygon.representative_point()))
+                raise PlanError(
+                    f"a heal of sheet {self.top} along {parent.kind} {parent.id} near {fmt_point(at.x, at.y)} "
+                    f"would pass {gap:.2f} mm from body '{region.label}', nearer than the {keep:g} mm its "
+                    f"defocused heat needs to stay clear of another part: move the parts apart there (a larger "
+                    f"cover, a smaller axle), or let sheet {self.top} be surplus over the cut"
+                )
 
     def _op(self, kind: str, sheet: int, path: LineString, side=None, parent=None, note="") -> Op:
         pts = list(path.coords)

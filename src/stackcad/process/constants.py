@@ -21,6 +21,9 @@ class Process:
     """Distance of a heal's extra cut from the severed gap."""
     heal_defocus: float = 3.0
     """How far the table is lowered for the defocused heal pass."""
+    heal_keepout: float = 0.6
+    """Closest a heal may come to another body in its sheet (the heal offset plus a kerf):
+    nearer, the defocused heat could weld a loose part to it."""
     weld_depth: float = 0.3
     """Fraction of the lower sheet a weld cuts into."""
     weld_strength_kpa: float = 1470.0

@@ -32,6 +32,8 @@ class Heal:
     """Power (%) of the defocused pass."""
     strength_kpa: float
     """Shear strength of a heal over ``joint_width``."""
+    keepout: float = 0.6
+    """Closest (mm) a heal may come to another body in its sheet."""
 
 
 @dataclass(frozen=True)
@@ -96,6 +98,7 @@ class Material:
             release_offset=self.release_offset,
             heal_offset=self.heal.offset,
             heal_defocus=self.heal.defocus,
+            heal_keepout=self.heal.keepout,
             weld_depth=self.weld_depth,
             weld_strength_kpa=self.weld_strength_kpa,
             heal_strength_kpa=self.heal.strength_kpa,
@@ -127,6 +130,7 @@ class Material:
             speed=heal_t.number("speed", above=0.0),
             power=heal_t.number("power", 100.0, above=0.0, maximum=100.0),
             strength_kpa=heal_t.number("strength_kpa", 784.0, above=0.0),
+            keepout=heal_t.number("keepout", 0.6, above=0.0),
         )
         material = cls(
             name=top.string("name", name),

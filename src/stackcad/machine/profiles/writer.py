@@ -62,6 +62,7 @@ def material_toml(material: Material, header: Iterable[str] = ()) -> str:
         _kv("speed", _num(heal.speed), "mm/s of the defocused pass"),
         _kv("power", _num(heal.power), "%"),
         _kv("strength_kpa", _num(heal.strength_kpa)),
+        _kv("keepout", _num(heal.keepout), "mm: closest a heal comes to another body in its sheet"),
         "",
         "[limits]",
         _kv("max_stack_height", _num(material.max_stack_height), "mm"),
