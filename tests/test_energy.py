@@ -162,3 +162,17 @@ def test_speeds_within_the_tolerance_keep_their_power():
     # S_2 = 28.3 ^ 0.794 = 14.214 mm/s: step 7 = 14.224 mm/s is 0.07 % off, so power stays 100 %
     assert deliver(S1**E, 100.0, ULS) == (14.224, 100.0, 1)
     assert math.isclose(deliver(S1**E, 100.0, load_machine("lightburn-co2"))[0], S1**E)  # mm/s: as asked
+
+
+def test_verify_fails_a_pen_the_machine_cannot_run_at_its_energy():
+    """Job.verify adds the settings to the simulation: the ops would make the object, but a
+    pen at a quarter of its energy would not cut through."""
+    from stackcad.simulate import ENERGY
+
+    job = deep_job({"speed_overrides": {"0": 0.5}})
+    assert job.simulate().ok
+    outcome = job.verify()
+    assert not outcome.ok
+    (problem,) = [p for p in outcome.errors if p.kind == ENERGY]
+    assert "pen P0" in problem.message and "op 0" in problem.message
+    assert deep_job({}).verify().ok

@@ -76,8 +76,19 @@ class Job:
         return simulate(self.sheet_maps, self.ops, self.stages, self.process)
 
     def verify(self):
-        """What will come out of the machine: an Outcome with ``.ok``, pieces and problems."""
-        return self.simulate()
+        """What will come out of the machine: an Outcome with ``.ok``, pieces and problems.
+
+        The simulation of the ops, and the settings: a pen whose energy per mm the machine
+        cannot deliver within 2 % (``pens.energy_problems``) cuts another depth than planned.
+        """
+        import dataclasses
+
+        from ..simulate import ENERGY, Problem
+        from .pens import energy_problems
+
+        outcome = self.simulate()
+        off = [Problem(ENERGY, "error", (), None, None, message) for message in energy_problems(self)]
+        return dataclasses.replace(outcome, problems=outcome.problems + off) if off else outcome
 
     def report(self, verify: bool = True) -> str:
         """Operations per kind, stages, joint strengths and warnings, as text."""

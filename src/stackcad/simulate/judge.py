@@ -164,15 +164,22 @@ class Judge:
     def _sever_through_body(self, sheet: int, line: LineString):
         """(bodies, length, place, cuts apart) where ``line`` has one body on both sides, or None.
 
-        Both sides are sampled about a kerf away from the line, every _STATION along it.
+        Both sides are sampled about a kerf away from the line, every _STATION along it, and
+        right beside it: a line round a design hole narrower than the kerf has the body a
+        kerf off on both sides, but the hole right inside it.
         """
         bits = self.design.body_bits(sheet, line)
         mids, left, right, step = _flanks(bits, self.machine.process.kerf)
         if not len(mids):
             return None
+        _, beside_left, beside_right, _ = _flanks(bits, self.machine.process.kerf, across=_BESIDE)
         on_left = self.design.region_labels_at(sheet, left)
         on_right = self.design.region_labels_at(sheet, right)
-        same = np.array([a == b and isinstance(a, str) for a, b in zip(on_left, on_right)])
+        near_left = self.design.region_labels_at(sheet, beside_left)
+        near_right = self.design.region_labels_at(sheet, beside_right)
+        same = np.array([
+            a == b == c == d and isinstance(a, str) for a, b, c, d in zip(on_left, on_right, near_left, near_right)
+        ])
         if not same.any():
             return None
         piece_l, piece_r = (self.part.piece_at(sheet, pts[same]) for pts in (left, right))
@@ -236,9 +243,14 @@ def _fused_here(part: Partition, a: int, b: int, fusion: Fusion, interface: int)
     )
 
 
-def _flanks(bits: list[LineString], offset: float):
-    """Stations every _STATION along ``bits``: (midpoints, the points ``offset`` to their
-    left and right, the length each station stands for)."""
+_BESIDE = 1e-3
+"""mm: the distance of the samples right beside a sever line."""
+
+
+def _flanks(bits: list[LineString], offset: float, across: float | None = None):
+    """Stations every _STATION along ``bits`` (those at least ``offset`` long): (midpoints,
+    the points ``across`` (default ``offset``) to their left and right, the length each
+    station stands for)."""
     mids, left, right, step = [], [], [], []
     for bit in bits:
         if bit.length < offset:  # a corner clipped, or a crossing: no sever along a body
@@ -249,7 +261,7 @@ def _flanks(bits: list[LineString], offset: float):
         after = shapely.line_interpolate_point(bit, np.minimum(at + 1e-3, bit.length))
         t = shapely.get_coordinates(after) - shapely.get_coordinates(before)
         t /= np.linalg.norm(t, axis=1, keepdims=True)
-        normal = np.column_stack([-t[:, 1], t[:, 0]]) * offset
+        normal = np.column_stack([-t[:, 1], t[:, 0]]) * (offset if across is None else across)
         mid = shapely.get_coordinates(shapely.line_interpolate_point(bit, at))
         mids += list(shapely.points(mid))
         left += list(shapely.points(mid + normal))

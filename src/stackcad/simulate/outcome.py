@@ -24,7 +24,9 @@ INVALID_OP = "invalid op"
 
 
 DECLARED_SEVER = "declared sever"
-PROBLEM_KINDS = (SPLIT_BODY, STUCK, TRAPPED, UNWANTED_SEVER, INVALID_OP, DECLARED_SEVER)
+ENERGY = "energy mismatch"
+"""A pen the machine cannot run at the energy per mm the speed model asks (Job.verify)."""
+PROBLEM_KINDS = (SPLIT_BODY, STUCK, TRAPPED, UNWANTED_SEVER, INVALID_OP, DECLARED_SEVER, ENERGY)
 
 
 @dataclass
