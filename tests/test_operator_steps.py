@@ -7,8 +7,8 @@ focus / lower table / raise table in order, from which ``instructions`` are writ
 laser files' Z settings, README.txt, the report, the settings table, the time estimate
 and the preview say the same.
 
-Jobs: the horse (two stages, examples/horse.py), a box with a drawer (three stages, heals
-in the later two) and the slider master's example (two stages).
+Jobs: the horse (two stages, examples/horse.py), a box with a drawer (two stages: sheets
+0-2, then the lid, healed) and the slider master's example (two stages).
 """
 
 from __future__ import annotations
@@ -86,7 +86,7 @@ def test_remove_is_what_the_simulation_lifts_out(jobs, name):
     listed = 0
     for before, stage in zip(job.stages, job.stages[1:]):
         lifted = outcome.lifted_after(before.index)
-        assert len(stage.remove) == len(lifted) > 0
+        assert len(stage.remove) == len(lifted)  # the slider's break lifts nothing: nothing must come out
         for entry, lift in zip(stage.remove, lifted):
             assert entry["sheets"] == list(lift.sheets)
             assert entry["area"] == pytest.approx(lift.area, abs=0.1)
@@ -102,20 +102,20 @@ def test_remove_is_what_the_simulation_lifts_out(jobs, name):
     assert listed == len(outcome.lifted)  # none left out, none twice
 
 
-def test_box_stage_3_removes_the_surplus_above_the_drawer_not_stage_2s_again(box):
-    assert [s.sheets for s in box.stages] == [[0, 1], [0, 1, 2], [0, 1, 2, 3]]
-    second, third = box.stages[1].remove, box.stages[2].remove
-    assert {tuple(e["sheets"]) for e in second} == {(0, 1), (1,)}
-    assert all(e["sheets"] == [2] for e in third)  # nothing of sheets 0-1 a second time
-    (cavity,) = [e for e in third if e["forces_break"]]
+def test_box_removes_only_the_surplus_the_lid_would_trap(box):
+    """Two stages (the fewest: the lid alone after sheets 0-2), and at the break only what
+    would be trapped under the lid: the cavity over the drawer and the ring round it. The
+    frame stays in place, keeping the stack from shifting (PROCESS.md, Stages)."""
+    assert [s.sheets for s in box.stages] == [[0, 1, 2], [0, 1, 2, 3]]
+    second = box.stages[1].remove
+    assert all(e["forces_break"] and "trapped under body 'bottom' in sheet 3" in e["why"] for e in second)
+    (cavity,) = [e for e in second if e["sheets"] == [2]]
     assert cavity["point"] == pytest.approx([50.0, 40.0], abs=0.5)
-    assert cavity["area"] == pytest.approx(60 * 40, rel=0.02)  # the cavity, less the kerf
-    assert "trapped under body 'bottom' in sheet 3" in cavity["why"]
+    assert cavity["area"] == pytest.approx(50 * 30, rel=0.05)  # over the drawer, less the kerf
     assert "'drawer'" in cavity["why"]  # the drawer lies under it
-    (ring,) = [e for e in second if e["forces_break"]]
-    assert ring["sheets"] == [1] and "trapped" in ring["why"]
-    assert ring["area"] == pytest.approx(60 * 40 - 50 * 30, rel=0.05)  # round the drawer, less kerfs
-    assert not [e for e in third if e["point"] == ring["point"] and e["sheets"] == ring["sheets"]]
+    (ring,) = [e for e in second if e["sheets"] == [1, 2]]
+    assert ring["area"] == pytest.approx(2 * (60 * 40) - 2 * 50 * 30, rel=0.05)  # round the drawer, both sheets
+    assert sum(e["area"] for e in second) < 60 * 40 * 2  # no frame (about 9500 mm^2) among them
 
 
 def test_horse_names_the_surplus_between_the_gears_as_the_reason(horse):
@@ -131,18 +131,23 @@ def test_horse_names_the_surplus_between_the_gears_as_the_reason(horse):
     assert "must come out" in second.instructions
 
 
-def test_slider_removes_the_channel_ahead_of_the_block(slider):
+def test_slider_break_removes_nothing_that_can_stay(slider):
+    """The slider's break exists because no plan cuts sheet 1 with sheet 2 on, not for a
+    piece: the channel's surplus may stay in (it comes out with the rest at the end), so
+    the operator is asked to remove nothing, and the simulation, which follows the
+    instructions, agrees."""
     _, second = slider.stages
-    channel = [e for e in second.remove if e["sheets"] == [1] and abs(e["point"][0] - 57.5) < 1]
-    assert len(channel) == 1
-    assert channel[0]["area"] == pytest.approx(15 * 10, rel=0.05)  # the travel times the width
-    assert "(57.5, 20.0)" in second.instructions
+    assert second.remove == [] and "no plan passes with sheet 2 on while sheet 1 is cut" in second.reason
+    assert not [s for s in second.steps if s["do"] == "remove"]
+    outcome = slider.simulate()
+    assert outcome.ok and outcome.lifted == []
+    assert any(p["sheets"] == [1] and not p["bodies"] for p in slider.stages[-1].out)  # taken out at the end
 
 
 # -- focus --------------------------------------------------------------------------------
 def test_focus_is_the_height_of_the_stack(horse, box, slider):
     assert [s.focus for s in horse.stages] == [6.0, 9.0]
-    assert [s.focus for s in box.stages] == [6.0, 9.0, 12.0]
+    assert [s.focus for s in box.stages] == [9.0, 12.0]
     assert [s.focus for s in slider.stages] == [6.0, 9.0]
     for job in (horse, box, slider):
         for s in job.stages:
@@ -197,8 +202,8 @@ def test_job_json_carries_the_stage_keys_and_reads_back(box, tmp_path):
     data = json.loads(box.to_json())
     second = data["stages"][1]
     assert list(second)[:4] == ["index", "sheets", "instructions", "reason"]
-    assert second["focus"] == 9.0 and second["remove"] and second["steps"]
-    assert data["stages"][-1]["out"] and "out" not in second
+    assert second["focus"] == 12.0 and second["remove"] and second["steps"]
+    assert data["stages"][-1]["out"] and "out" not in data["stages"][0]
     again = Job.from_json(box.to_json())
     assert again.stages == box.stages
     assert again.to_json() == box.to_json()
@@ -212,14 +217,14 @@ def test_a_version_1_file_without_the_new_keys_still_loads(box, tmp_path):
     path = tmp_path / "job.json"
     path.write_text(json.dumps(data))
     old = Job.from_json(path)
-    assert [s.focus for s in old.stages] == [None] * 3 and not old.stages[1].steps
+    assert [s.focus for s in old.stages] == [None] * 2 and not old.stages[1].steps
     report = old.report()
     assert "focus 12 mm above the bed" in report
     assert "the simulation lifts out the surplus in sheet 2 at (50.0, 40.0)" in report
     assert "Lower the table by 3 mm" in report
     old.save(tmp_path / "out", machine="uls-vls3.50")
     readme = (tmp_path / "out" / "README.txt").read_text()
-    assert "Stage 3 of 3 (sheets 0-3): focus 12 mm above the bed" in readme
+    assert "Stage 2 of 2 (sheets 0-3): focus 12 mm above the bed" in readme
     flat = re.sub(r"\n +", " ", readme)
     assert "Raise the table by 3 mm after the heal defocus pass and focus again on the top of the stack, 12" in flat
 
@@ -268,27 +273,29 @@ def test_las_per_pen_z_is_the_focus_and_the_defocus(box, saved):
 
 def test_uls_without_per_pen_z_says_the_table_moves_with_heights(box, saved):
     folder = saved["uls-vls3.50"]
-    las = read_las(folder / "drawer_box.stage2.set2.las")
+    (las_file,) = [f for f in folder.glob("drawer_box.stage2.set*.las") if "PenZDisp" in f.read_text()][-1:]
+    las = read_las(las_file)
     assert las["UseZPos"] == "0" and set(las["PenZDisp"].split()) == {"0"}
     readme = (folder / "README.txt").read_text()
     flat = re.sub(r"\n +", " ", readme)
-    stage2 = flat[flat.index("Stage 2 of 3"):flat.index("Stage 3 of 3")]
+    stage2 = flat[flat.index("Stage 2 of 2"):flat.index("After stage 2: take out")]
     order = [stage2.index(s) for s in (
-        "focus 9 mm above the bed",
-        "Remove the surplus in sheets 0-1 at (95.0, 40.0)",
-        "Remove the surplus in sheet 1 at (77.5, 40.0)",
-        "Lay sheet 2 (3 mm) on top",
-        "Focus the laser on the top of the stack, 9 mm above the bed.",
+        "focus 12 mm above the bed",
+        "Remove the surplus in sheets 1-2 at (77.5, 40.0)",
+        "Remove the surplus in sheet 2 at (50.0, 40.0)",
+        "Lay sheet 3 (3 mm) on top",
+        "Focus the laser on the top of the stack, 12 mm above the bed.",
         "Set 1 of 2",
         "Set 2 of 2",
-        "Lower the table by 3 mm before the heal defocus pass (focus 3 mm above the stack, 12 mm above the bed).",
-        "Raise the table by 3 mm after the heal defocus pass and focus again on the top of the stack, 9 mm above the bed.",
+        "Lower the table by 3 mm before the heal defocus pass (focus 3 mm above the stack, 15 mm above the bed).",
+        "Raise the table by 3 mm after the heal defocus pass and focus again on the top of the stack, 12 mm above the bed.",
     )]
     assert order == sorted(order)
     assert "focus back on the top of the stack" not in stage2  # the set's own words, without a height, are replaced
-    stage1 = flat[flat.index("Stage 1 of 3"):flat.index("Stage 2 of 3")]
+    stage1 = flat[flat.index("Stage 1 of 2"):flat.index("Stage 2 of 2")]
     assert "Lower the table" not in stage1  # no heal in stage 1
-    after = flat[flat.index("After stage 3: take out"):]
+    assert "Remove the surplus in sheets 0-1" not in flat  # the frame stays
+    after = flat[flat.index("After stage 2: take out"):]
     assert "body 'drawer' in sheet 1" in after and "body 'bottom' in sheets 0-3" in after
     assert "the surplus in sheet 3" in after
 
@@ -317,10 +324,10 @@ def test_lightburn_and_gcode_z_agree_with_the_focus(box, saved):
 def test_report_shows_focus_removals_and_what_comes_out(box, horse):
     text = box.report()
     for line in (
-        "stage 1: sheets 0-1, 3 ops, focus 6 mm above the bed",
-        "stage 3: sheets 0-3, 3 ops, focus 12 mm above the bed",
-        "1. Remove the surplus in sheet 2 at (50.0, 40.0)",
-        "after stage 3, take out:",
+        "stage 1: sheets 0-2, 4 ops, focus 9 mm above the bed",
+        "stage 2: sheets 0-3, 3 ops, focus 12 mm above the bed",
+        "2. Remove the surplus in sheet 2 at (50.0, 40.0)",
+        "after stage 2, take out:",
         "body 'drawer' in sheet 1",
         "Raise the table by 3 mm after the heal defocus pass and focus again on the top of the stack, 12 mm above the bed.",
     ):
@@ -333,7 +340,7 @@ def test_time_adds_an_allowance_per_manual_step(box):
     uls = load_machine("uls-vls3.50")
     t = box.timing(uls)
     steps = sum(len(s.steps_for(uls.per_pen_z)) for s in box.stages)
-    assert t.manual_steps == steps == 3 + 6 + 6
+    assert t.manual_steps == steps == 4 + 6
     assert t.manual_seconds == steps * uls.manual_step_seconds == steps * 30
     assert t.all_seconds == pytest.approx(t.total.seconds + t.manual_seconds)
     assert t.to_dict()["seconds"] == round(t.total.seconds, 1)  # laser time stays as it was
@@ -341,9 +348,9 @@ def test_time_adds_an_allowance_per_manual_step(box):
     fast = dataclasses.replace(uls, manual_step_seconds=10.0)
     assert box.timing(fast).manual_seconds == steps * 10
     with_z = box.timing(load_machine("uls-vls4.60"))
-    assert with_z.manual_steps == steps - 4  # the machine moves Z for both heal stages itself
+    assert with_z.manual_steps == steps - 2  # the machine moves Z for the heal stage itself
     lines = box.report()
-    assert "manual steps: 15 at 0:30 each, 7:30 (not laser time" in lines and "in all: " in lines
+    assert "manual steps: 10 at 0:30 each, 5:00 (not laser time" in lines and "in all: " in lines
 
 
 def test_profile_reads_manual_step_seconds(tmp_path):
@@ -360,5 +367,5 @@ def test_profile_reads_manual_step_seconds(tmp_path):
 def test_preview_marks_the_pieces_to_remove_per_break(box):
     svg = to_svg(box)
     assert 'id="remove-stage-1"' not in svg
-    assert svg.count('id="remove-stage-2"') == 1 and svg.count('id="remove-stage-3"') == 1
+    assert svg.count('id="remove-stage-2"') == 1 and 'id="remove-stage-3"' not in svg
     assert "remove 2 pieces first" in svg and 'id="legend-remove"' in svg

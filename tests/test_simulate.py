@@ -346,11 +346,13 @@ def test_closed_cavity_in_two_stages_is_ok():
     stages = [Stage(0, [0, 1]), Stage(1, [0, 1, 2])]
     out = run(cavity_maps(), ops, stages)
     assert out.ok and out.problems == [], out.summary()
-    assert labels(out) == [("box",), (None,)]
+    # only the cavity's surplus, which the lid would cover, comes out at the break; the
+    # frame stays in place (PROCESS.md, Stages) and comes out at the end
+    assert labels(out) == [("box",), (None,), (None,)]
     assert out.piece_of("box").sheets == (0, 1, 2)
     removed = [what for stage, what in out.removed]
-    assert [stage for stage, _ in out.removed] == [0, 0, 0]
-    assert any("sheet 1 near (10.0, 10.0)" in what for what in removed), removed
+    assert [stage for stage, _ in out.removed] == [0]
+    assert "sheet 1 near (10.0, 10.0)" in removed[0], removed
     assert lid == 3
 
 
@@ -421,7 +423,7 @@ def test_summary_lists_pieces_removals_and_problems():
     assert text[0] == "FAILS: 1 error(s)"
     assert "piece 0: body 'box' in sheets 0-1" in text[1]
     assert "piece 1: body 'box' in sheet 2" in text[2]
-    assert sum(line.startswith("  removed after stage 0: surplus") for line in text) == 3
+    assert sum(line.startswith("  removed after stage 0: surplus") for line in text) == 1  # the cavity only
     assert text[-1].startswith("  error (split body): body 'box' falls into 2 pieces: sheets 1")
 
 

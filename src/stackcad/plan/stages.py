@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from itertools import combinations
+
 from shapely.ops import unary_union
 
 from ..errors import PlanError, fmt_point
@@ -38,6 +40,7 @@ def plan(
         raise PlanError(f"stages must be 'auto', 'incremental' or a list of sheet groups, got {stages!r}")
     fixed = stages != "auto"
     reasons: dict[int, str] = {}
+    deep: dict[int, str] = {}
     if fixed:
         _check_depth(maps, process, breaks)
     else:
@@ -54,6 +57,10 @@ def plan(
             continue
         outcome = simulate(maps, ops, stage_list, process)
         if outcome.ok:
+            if not fixed and len(breaks) > len(deep):
+                found = _fewer_breaks(maps, process, breaks, set(deep), reasons, requests)
+                if found is not None:
+                    ops, stage_list, outcome = found
             _describe_removals(maps, stage_list, outcome, ops, process)
             return ops, stage_list, [p.message for p in outcome.warnings]
         trapped = {}
@@ -86,6 +93,35 @@ def _one_more_break(maps, process, breaks: set[int], reasons: dict, requests) ->
         if not [h for h in hints if h.sheet not in breaks | {candidate}] and simulate(maps, ops, stage_list, process).ok:
             return candidate
     return None
+
+
+FEWER_TRIES = 24
+"""Break sets tried when looking for a plan with fewer stages than the search found."""
+
+
+def _fewer_breaks(maps, process, breaks: set[int], required: set[int], reasons: dict, requests):
+    """(ops, stages, outcome) of a passing plan with fewer stage breaks than ``breaks``, the
+    fewest first, or None. The search adds breaks where hints point and never takes one back,
+    so a break it added early can turn out unneeded once a later one exists."""
+    free = sorted(set(range(len(maps) - 1)) - required)
+    tries = 0
+    for size in range(len(required), len(breaks)):
+        for extra in combinations(free, size - len(required)):
+            tries += 1
+            if tries > FEWER_TRIES:
+                return None
+            trial = required | set(extra)
+            stage_list = _stages(trial, len(maps), {**{b: _NO_FEWER for b in trial}, **reasons})
+            ops, hints = _plan_stages(maps, process, stage_list, requests)
+            if any(h.sheet not in trial and h.sheet < len(maps) - 1 for h in hints):
+                continue
+            outcome = simulate(maps, ops, stage_list, process)
+            if outcome.ok:
+                return ops, stage_list, outcome
+    return None
+
+
+_NO_FEWER = "no plan with fewer stages passes verify"
 
 
 def _deepest(maps: list[SheetMap], process: Process, lo: int, top: int) -> float:
@@ -159,8 +195,8 @@ def _describe_removals(maps: list[SheetMap], stages: list[Stage], outcome, ops: 
     that must come out there: trapped under a later sheet's body, or in the way of what
     follows, the job failing with them left in), the sheets to lay, the focus, and the table
     moves around the heals' defocused pass; the last stage also lists what comes out."""
-    thickness = [m.thickness for m in maps]
     healed = {op.stage for op in ops if op.kind == "heal"}
+    removals = []
     previous = None
     for stage in stages:
         remove = []
@@ -172,11 +208,25 @@ def _describe_removals(maps: list[SheetMap], stages: list[Stage], outcome, ops: 
                     entry["forces_break"] = True
                     entry["why"] = f"left in, {left_in.errors[0].message}"
             remove.append(entry)
-        top = -1 if previous is None else previous.top
+        removals.append(remove)
+        previous = stage
+    # ask only for what must come out, if the job passes that way; else for all the simulation lifted
+    needed = [[r for r in remove if r["forces_break"]] for remove in removals]
+    _fill(stages, maps, needed, healed, process)
+    final = simulate(maps, ops, stages, process)
+    if not final.ok or len(final.lifted) != sum(map(len, needed)):
+        _fill(stages, maps, removals, healed, process)
+        final = simulate(maps, ops, stages, process)
+    stages[-1].out = [piece_dict(p, bodies=True) for p in final.pieces]
+
+
+def _fill(stages: list[Stage], maps: list[SheetMap], removals: list[list[dict]], healed: set[int], process) -> None:
+    thickness = [m.thickness for m in maps]
+    top = -1
+    for stage, remove in zip(stages, removals):
         steps = operator_steps(stage, top, thickness, remove, stage.index in healed, process.heal_defocus)
         fill_stage(stage, steps, remove)
-        previous = stage
-    stages[-1].out = [piece_dict(p, bodies=True) for p in outcome.pieces]
+        top = stage.top
 
 
 def _removal(maps: list[SheetMap], lift, top: int, kerf: float) -> dict:

@@ -138,12 +138,17 @@ class Judge:
             return []
         x, y = piece.location
         bodies = tuple(sorted(set(over) | set(under)))
+        # the break goes under the lowest sheet of body material over it, never after the top
+        covering = min(
+            (s for k in self.part.above[piece.index] if pieces[k].bodies for s in pieces[k].sheets if s > piece.sheets[0]),
+            default=piece.sheets[-1] + 1,
+        )
         return [
             Problem(
                 TRAPPED, "error", bodies, piece.sheets[0], (x, y),
                 f"surplus in {sheets_text(piece.sheets)} near {fmt_point(x, y)} is trapped: "
                 f"{names(over)} lies above it and {names(under)} below; add a stage break "
-                f"after sheet {piece.sheets[-1]} so it can be taken out",
+                f"after sheet {covering - 1} so it can be taken out before sheet {covering} goes on",
             )
         ]
 

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import shapely
 from shapely.geometry import Point
 
 from ..model.sheetmap import SheetMap
 from ..process.constants import DEFAULT_PROCESS, Process
 from ..process.ops import Op, Stage
 from .judge import Judge, invalid_op
-from .machine import Machine
+from .machine import TINY, Machine
 from .outcome import Lifted, Outcome
 from .pieces import Design, Partition
 
@@ -24,9 +25,14 @@ def simulate(
 ) -> Outcome:
     """Run ``ops`` stage by stage over the sheets and judge the pieces that come out.
 
-    Between stages every surplus piece that nothing lies on is lifted out (``Outcome.lifted``)
-    but those ``keep`` names, ``(stage index, point inside it)``, and what lies under them:
-    what happens if the user leaves a piece in (the planner asks which pieces must come out).
+    Between stages the user lifts out what the next stage's instructions name
+    (``Stage.remove``, when the stage has steps); without instructions, only the surplus
+    that must come out (PROCESS.md, Stages): free pieces (nothing lies on them) that a later
+    sheet's body would cover. The frame and other loose surplus stay, keeping the stack
+    from shifting. ``keep`` names
+    pieces to leave in all the same, ``(stage index, point inside it)``, with what lies
+    under them: what happens if the user leaves a piece in (the planner asks which pieces
+    must come out). ``Outcome.lifted`` lists what was lifted.
     """
     stages = sorted(stages, key=lambda s: s.index) or [Stage(0, [m.index for m in sheet_maps])]
     machine = Machine(sheet_maps, process)
@@ -47,8 +53,14 @@ def simulate(
             part = Partition(machine, design, stage.sheets)
             points = [Point(p) for i, p in keep if i == stage.index]
             kept: set[int] = set()
+            later = _later_bodies(sheet_maps, stage.top)
+            asked = _asked(stages[n + 1])
             for piece in part.liftable():  # top down: what lies on a piece comes before it
-                if part.above.get(piece.index, set()) & kept or any(
+                if asked is not None:
+                    leave = not any(poly.covers(p) for _, poly in piece.cells for p in asked)
+                else:
+                    leave = not _covered(piece, later)
+                if leave or part.above.get(piece.index, set()) & kept or any(
                     poly.covers(p) for _, poly in piece.cells for p in points
                 ):
                     kept.add(piece.index)
@@ -59,3 +71,22 @@ def simulate(
     part = Partition(machine, design, stages[-1].sheets)
     problems += Judge(part, machine, design).problems()
     return Outcome(part.pieces, problems, lifted)
+
+
+def _later_bodies(sheet_maps: list[SheetMap], top: int):
+    """Where body material of the sheets laid on after the stage ending at ``top`` will lie."""
+    bodies = [r.polygon for m in sheet_maps if m.index > top for r in m.regions if r.label is not None]
+    return shapely.union_all(bodies) if bodies else None
+
+
+def _covered(piece, later) -> bool:
+    """A later body lies over the piece: left in, it would be trapped under it or welded to it."""
+    return later is not None and any(poly.intersection(later).area > TINY for _, poly in piece.cells)
+
+
+def _asked(stage: Stage) -> list[Point] | None:
+    """The points of the pieces a stage's instructions ask to take out, or None where the
+    stage has no instructions (a plan still being searched, or an older job.json)."""
+    if not stage.steps:
+        return None
+    return [Point(r["point"]) for r in stage.remove]
