@@ -49,3 +49,36 @@ def test_a_strength_that_is_no_force_is_refused_where_it_is_given(bad):
     stack = plate_and_boss()
     with pytest.raises(BodyError, match="finite positive force in N"):
         stack.weld("plate", "boss", strength=bad)
+
+
+def test_the_report_shows_asked_against_delivered():
+    job = plate_and_boss(strength=100).compile()
+    (entry,) = job.extras["weld_requests"]
+    assert entry["parts"] == ["plate", "boss"] and entry["sheets"] == [0, 1]
+    assert entry["asked_n"] == pytest.approx(100) and entry["delivered_n"] >= 100
+    assert entry["delivered_n"] == pytest.approx(entry["mm"] * 1.47, rel=1e-3)
+    text = job.report()
+    assert f"'plate' to 'boss', sheets 0-1: 100 N asked, {entry['delivered_n']:.0f} N delivered" in text
+
+
+def test_an_interior_weld_counts_its_path_once():
+    """Both sides of an interior weld are the same body: its length is path length, not
+    twice it (the paper's 1470 kPa is over a 1 mm wide path)."""
+    job = plate_and_boss(strength=100).compile()
+    spiral = next(op for op in job.ops if op.kind == "weld" and op.declared_severs)
+    (joint,) = [j for j in job.joints() if j.kind == "weld"]
+    outline = sum(op.length for op in job.ops if op.kind == "weld" and not op.declared_severs)
+    assert joint.length <= outline + spiral.length + 1e-6
+
+
+def test_verify_fails_when_the_ops_no_longer_give_the_strength():
+    """The spiral added for 100 N is needed: without it the pieces still hold together, but
+    with 58 N, so verify says so (it judges strength asked, not only pieces)."""
+    import dataclasses
+
+    job = plate_and_boss(strength=100).compile()
+    assert job.verify().ok
+    spiral = next(op for op in job.ops if op.kind == "weld" and op.declared_severs)
+    weaker = dataclasses.replace(job, ops=[op for op in job.ops if op is not spiral])
+    (weak,) = [p for p in weaker.verify().errors if p.kind == "weak weld"]
+    assert "between 'plate' and 'boss' (sheets 0-1)" in weak.message and "not the 100 N asked" in weak.message

@@ -11,6 +11,7 @@ from ..plan import check_connected, plan
 from ..plan.checks import check_subkerf
 from .job import Job
 from .provenance import provenance
+from .report import weld_length_in
 
 
 def compile_stack(stack, material=None, machine=None, stages="auto", **options) -> Job:
@@ -20,7 +21,8 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
     bodies = {b.name: list(b.parts) for b in stack.bodies}
     check_connected(maps, bodies, process)
     subkerf = check_subkerf(maps, bodies, process, stack.tolerance, allow=allow_subkerf)  # warnings if allowed
-    ops, stage_list, warnings = plan(maps, process, stages=stages, requests=stack.weld_requests(process), **options)
+    requests = stack.weld_requests(process)
+    ops, stage_list, warnings = plan(maps, process, stages=stages, requests=requests, **options)
     job = Job(
         name=stack.name,
         sheet_maps=maps,
@@ -34,7 +36,25 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
     )
     job.warnings = subkerf + warnings
     job.optimise()  # paths ordered inside every pen, doubled cuts merged (stackcad.job.order)
+    if requests:
+        job.extras = {**job.extras, "weld_requests": [_delivered(job, r) for r in requests]}
     return job
+
+
+def _delivered(job: Job, request) -> dict:
+    """A ``stack.weld(..., strength=)`` request, asked against delivered (``extras``)."""
+    p = job.process
+    per_mm = p.weld_strength_kpa * p.joint_width * 1e-3
+    mm = weld_length_in(job, request.region, request.interface)
+    return {
+        "parts": list(request.parts),
+        "sheets": [request.interface, request.interface + 1],
+        "asked_n": round(request.min_length * per_mm, 3),
+        "spiral": request.spiral,
+        "mm": round(mm, 3),
+        "delivered_n": round(mm * per_mm, 3),
+        "region": [[round(x, 6), round(y, 6)] for x, y in request.region.exterior.coords[:-1]],
+    }
 
 
 def _settings(material, machine, top: float):

@@ -88,7 +88,29 @@ class Job:
 
         outcome = self.simulate()
         off = [Problem(ENERGY, "error", (), None, None, message) for message in energy_problems(self)]
+        off += self._weak_welds()
         return dataclasses.replace(outcome, problems=outcome.problems + off) if off else outcome
+
+    def _weak_welds(self) -> list:
+        """A strength asked with ``stack.weld(..., strength=)`` that the ops no longer give."""
+        from ..simulate import WEAK, Problem
+        from .report import weld_length_in
+
+        per_mm = self.process.weld_strength_kpa * self.process.joint_width * 1e-3
+        out = []
+        for r in self.extras.get("weld_requests", []):
+            if not r.get("asked_n") or "region" not in r:
+                continue
+            region = Polygon(r["region"])
+            delivered = weld_length_in(self, region, r["sheets"][0]) * per_mm
+            if delivered < 0.99 * r["asked_n"]:
+                p = region.representative_point()
+                out.append(Problem(
+                    WEAK, "error", (), r["sheets"][0], (p.x, p.y),
+                    f"the weld between '{r['parts'][0]}' and '{r['parts'][1]}' (sheets {r['sheets'][0]}-"
+                    f"{r['sheets'][1]}) gives {delivered:.0f} N, not the {r['asked_n']:g} N asked",
+                ))
+        return out
 
     def report(self, verify: bool = True) -> str:
         """Operations per kind, stages, joint strengths and warnings, as text."""

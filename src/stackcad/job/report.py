@@ -42,13 +42,41 @@ class Joint:
 
 
 def joints(job) -> list[Joint]:
-    """Welded and healed lengths per body and sheet pair, from the ops and the design."""
+    """Welded and healed lengths per body and sheet pair, from the ops and the design.
+
+    A length is path length: a weld with the same body on both sides of its path (an
+    interior weld) counts once, since the paper's strength is per mm of a 1 mm wide path."""
+    acc: Counter = Counter()
+    for op, seg, mid, welded in _fused(job):
+        if op.kind == "heal":
+            acc[(welded, "heal", (op.sheet,))] += seg
+        else:
+            for body, i in welded:
+                acc[(body, "weld", (i, i + 1))] += seg
+    return [Joint(b, k, s, length) for (b, k, s), length in sorted(acc.items())]
+
+
+def weld_length_in(job, region, interface: int) -> float:
+    """mm of path that welds ``interface`` inside ``region`` (a shapely polygon): what a
+    ``stack.weld(..., strength=)`` request gets."""
+    from shapely.geometry import Point
+
+    zone = region.buffer(job.process.kerf)
+    return sum(
+        seg for op, seg, mid, welded in _fused(job)
+        if op.kind != "heal" and any(i == interface for _, i in welded) and zone.covers(Point(mid))
+    )
+
+
+def _fused(job):
+    """(op, edge length, edge midpoint, what it joins) for every edge of every cut, weld and
+    heal: a heal's healed body; a cut's or weld's set of (body, interface) it welds, read a
+    kerf off each side from the design's labels, less what releases take away."""
     stage_top = {s.index: s.top for s in job.stages}
     released: dict[int, list[tuple[str, int]]] = {}
     for op in job.ops:
         if op.kind == "release" and op.parent is not None:
             released.setdefault(op.parent, []).append((op.side, op.sheet - 1))
-    acc: Counter = Counter()
     probe = job.process.kerf
     for op in job.ops:
         if op.kind not in ("cut", "weld", "heal"):
@@ -63,9 +91,10 @@ def joints(job) -> list[Joint]:
             if op.kind == "heal":
                 lab = job.sheet_maps[op.sheet].label_at(mx + probe * nx, my + probe * ny)
                 if isinstance(lab, str):
-                    acc[(lab, "heal", (op.sheet,))] += seg
+                    yield op, seg, (mx, my), lab
                 continue
             lo = op.sheet - 1 if op.kind == "weld" else op.sheet
+            welded = set()
             for side, sgn in (("left", 1), ("right", -1)):
                 px, py = mx + sgn * probe * nx, my + sgn * probe * ny
                 cut_off = min([i for s, i in released.get(op.id, []) if s == side], default=top)
@@ -73,8 +102,9 @@ def joints(job) -> list[Joint]:
                     a = job.sheet_maps[i].label_at(px, py)
                     b = job.sheet_maps[i + 1].label_at(px, py)
                     if isinstance(a, str) and a == b:
-                        acc[(a, "weld", (i, i + 1))] += seg
-    return [Joint(b, k, s, length) for (b, k, s), length in sorted(acc.items())]
+                        welded.add((a, i))
+            if welded:
+                yield op, seg, (mx, my), welded
 
 
 def report(job, outcome=None) -> str:
@@ -94,10 +124,21 @@ def report(job, outcome=None) -> str:
     lines += time_lines(job)
     js = joints(job)
     if js:
-        lines.append("joints:")
+        lines.append("joints (welded path length per body and sheet pair; heals in their sheet):")
         for j in js:
             flag = "  <- weak" if j.strength_n(p) < MIN_JOINT_N else ""
             lines.append(f"  {j.describe(p)}{flag}")
+    asked = job.extras.get("weld_requests", [])
+    if asked:
+        lines.append("welds asked for (stack.weld(..., strength=)):")
+        for r in asked:
+            lines.append(
+                f"  '{r['parts'][0]}' to '{r['parts'][1]}', sheets {r['sheets'][0]}-{r['sheets'][1]}: "
+                f"{r['asked_n']:g} N asked, {r['delivered_n']:.0f} N delivered ({r['mm']:.1f} mm of weld)"
+            )
+    if outcome is not None and outcome.declared:
+        lines.append("cut on purpose (the paper's spiral through an axle, an interior weld):")
+        lines += [f"  {d.message}" for d in outcome.declared]
     warns = list(getattr(job, "warnings", []) or [])
     if outcome is not None:
         warns += [w.message for w in outcome.warnings]
@@ -106,6 +147,9 @@ def report(job, outcome=None) -> str:
     if warns:
         lines.append("warnings:")
         lines += [f"  - {w}" for w in dict.fromkeys(warns)]
+    if outcome is not None and outcome.errors:
+        lines.append("what differs from the design:")
+        lines += [f"  - {e.kind}: {e.message}" for e in outcome.errors]
     if outcome is not None:
         lines.append("verify: " + ("ok" if outcome.ok else "FAILED"))
     return "\n".join(lines)

@@ -48,6 +48,7 @@ class Segment:
     right: tuple
     weld_at: int | None = None  # upper sheet of an interior weld laid along it
     spiral: bool = False  # that interior weld is a spiral (an axle's): never healed
+    strength: bool = False  # that spiral adds to the outline welds for a strength asked
     near_left: tuple = ()  # per sheet: every label within a fusion's reach on the left
     near_right: tuple = ()
     shifted_left: tuple = ()  # near_left, reaching half a kerf across the line (see fusion_sets)
@@ -127,7 +128,7 @@ def oriented(s: Segment) -> Segment:
     a, b = s.left[k], s.right[k]
     flip = (a is None and b is not None) or (a is not None and b is not None and a is not VOID and b is not VOID and str(b) < str(a))
     if flip:
-        return Segment(LineString(list(s.line.coords)[::-1]), s.right, s.left, s.weld_at, s.spiral)
+        return Segment(LineString(list(s.line.coords)[::-1]), s.right, s.left, s.weld_at, s.spiral, s.strength)
     return s
 
 
@@ -166,8 +167,8 @@ class Arrangement:
 
     # -- the arrangement ----------------------------------------------------------
     def segments(self, weld_lines: list[tuple]) -> list[Segment]:
-        """The stage's boundaries and ``weld_lines`` ((line, upper sheet) or (line, upper sheet,
-        "spiral")) noded into segments, each with its labels."""
+        """The stage's boundaries and ``weld_lines`` ((line, upper sheet), or (line, upper sheet,
+        "spiral" | "strength") for spirals) noded into segments, each with its labels."""
         lines = []
         for i in range(self.first_new, self.top + 1):
             for b in self.maps[i].boundaries():
@@ -183,11 +184,11 @@ class Arrangement:
             mid, lp, rp = samples(piece)
             left = tuple(self.label(i, lp) for i in self.sheets)
             right = tuple(self.label(i, rp) for i in self.sheets)
-            weld_at, spiral = None, False
+            weld_at, kind = None, None
             if weld_tree is not None:
                 for j in weld_tree.query(mid, predicate="dwithin", distance=1e-4):
-                    weld_at, spiral = weld_lines[int(j)][1], len(weld_lines[int(j)]) > 2
-            seg = Segment(piece, left, right, weld_at, spiral)
+                    weld_at, kind = weld_lines[int(j)][1], (weld_lines[int(j)][2:] or [None])[0]
+            seg = Segment(piece, left, right, weld_at, kind is not None, kind == "strength")
             if not seg.required and weld_at is None:
                 continue  # a boundary of an old sheet only, or between surplus and void
             segments.append(oriented(seg))

@@ -172,22 +172,33 @@ class StagePlanner:
         convert = self.conversions(segments, overlaps, uncovered)
         self.decide(segments, convert)
         uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
-        weld_lines = [wl for wl in self.interior_welds(overlaps, uncovered) if wl[0] is not None]
-        weld_lines += self.spirals(segments)
-        if weld_lines:
-            segments = self.arrangement.segments(weld_lines)
+        interior = [wl for wl in self.interior_welds(overlaps, uncovered) if wl[0] is not None]
+        spirals = self.spirals(segments)
+        for _ in range(3):
+            if not interior and not spirals:
+                break
+            segments = self.arrangement.segments(interior + spirals)
             self.decide(segments, set())
-            base_uncovered = set(range(len(overlaps))) - self.coverage(segments, overlaps)
+            # a spiral added for a strength asked adds to the outline welds it was sized
+            # against: they stay welds (the paper's axle spiral, asked for, replaces them)
+            counted = [s for s in segments if not s.strength]
+            base_uncovered = set(range(len(overlaps))) - self.coverage(counted, overlaps)
             convert = self.conversions(segments, overlaps, base_uncovered)
             self.decide(segments, convert)
+            # size the spirals again against the outline welds that stayed
+            resized = self.spirals(segments)
+            if [len(line.coords) for line, *_ in resized] == [len(line.coords) for line, *_ in spirals]:
+                break
+            spirals = resized
         self.segments = segments
         return self.emit(segments)
 
     def spirals(self, segments: list[Segment]) -> list[tuple[LineString, int, str]]:
         """Spiral welds for the welds asked for: always with ``spiral``, else where too short."""
         out = []
+        outline = [s for s in segments if not s.spiral]  # what welds there besides a spiral
         for req in self.requests:
-            have = self.weld_length(segments, req)
+            have = self.weld_length(outline, req)
             if not req.spiral and have >= req.min_length:
                 continue
             # 5 % over what is missing: the ends and kerf offsets of the laid paths weld a little less
@@ -195,7 +206,7 @@ class StagePlanner:
             if not req.spiral and have + (line.length if line is not None else 0.0) < req.min_length - 1e-6:
                 raise self._too_weak(req, have)
             if line is not None:
-                out.append((line, req.interface + 1, "spiral"))
+                out.append((line, req.interface + 1, "spiral" if req.spiral else "strength"))
         return out
 
     def _spiral_for(self, region: Polygon, length: float) -> LineString | None:
@@ -227,13 +238,13 @@ class StagePlanner:
         )
 
     def weld_length(self, segments: list[Segment], req: WeldRequest) -> float:
-        """How much surviving weld the segments lay inside a requested region."""
+        """How much surviving weld path the segments lay inside a requested region (a path
+        welding on both sides counts once: the strength is per mm of path)."""
         zone = req.region.buffer(NEAR)
         total = 0.0
         for s in segments:
-            for side in ("left", "right"):
-                if (req.body, req.interface) in self.surviving(s, side):
-                    total += s.line.intersection(zone).length
+            if any((req.body, req.interface) in self.surviving(s, side) for side in ("left", "right")):
+                total += s.line.intersection(zone).length
         return total
 
     def emit(self, segments: list[Segment]) -> StagePlan:

@@ -37,6 +37,7 @@ from __future__ import annotations
 from .outcome import (
     DECLARED_SEVER,
     ENERGY,
+    WEAK,
     INVALID_OP,
     PROBLEM_KINDS,
     SPLIT_BODY,
@@ -51,5 +52,5 @@ from .run import simulate
 
 __all__ = [
     "simulate", "Outcome", "Piece", "Problem",
-    "PROBLEM_KINDS", "SPLIT_BODY", "STUCK", "TRAPPED", "UNWANTED_SEVER", "INVALID_OP", "DECLARED_SEVER", "ENERGY",
+    "PROBLEM_KINDS", "SPLIT_BODY", "STUCK", "TRAPPED", "UNWANTED_SEVER", "INVALID_OP", "DECLARED_SEVER", "ENERGY", "WEAK",
 ]

@@ -26,7 +26,9 @@ INVALID_OP = "invalid op"
 DECLARED_SEVER = "declared sever"
 ENERGY = "energy mismatch"
 """A pen the machine cannot run at the energy per mm the speed model asks (Job.verify)."""
-PROBLEM_KINDS = (SPLIT_BODY, STUCK, TRAPPED, UNWANTED_SEVER, INVALID_OP, DECLARED_SEVER, ENERGY)
+WEAK = "weak weld"
+"""A strength asked with stack.weld(..., strength=) that the ops do not give (Job.verify)."""
+PROBLEM_KINDS = (SPLIT_BODY, STUCK, TRAPPED, UNWANTED_SEVER, INVALID_OP, DECLARED_SEVER, ENERGY, WEAK)
 
 
 @dataclass
