@@ -192,7 +192,17 @@ def test_measured_weld_speeds_win_for_nominal_sheets():
     assert model.weld([3.0], 3.0) == 20.0
     assert model.weld([3.1, 2.9], 3.0) == 10.0  # within the +-10 % stock tolerance
     assert model.weld([3.0, 3.0, 3.0], 3.0) == pytest.approx(speed_through([3] * 3, 28.3, -0.02, 0.854, 3.0, 0.3))
-    assert model.weld([5.0], 3.0) == pytest.approx(speed_through([5.0], 28.3, -0.02, 0.854, 3.0, 0.3))
+    # a 5 mm sheet is not nominal: the model, its single-sheet speed scaled by 3/5 (speed x depth stays)
+    assert model.weld([5.0], 3.0) == pytest.approx(speed_through([5.0], 28.3 * 3 / 5, -0.02, 0.854, 3.0, 0.3))
+
+
+def test_single_sheet_speed_follows_the_top_sheets_thickness():
+    """Issue 18: 2.8 mm sheets got the 3 mm profile's S_1 unscaled, 7 % more energy per mm
+    on every top-sheet cut. By hand: 28.3 mm/s x 3 / 2.8 = 30.32 mm/s."""
+    model = SpeedModel(s1=28.3, a=-0.02, b=0.854, thickness=3.0)
+    assert model.cut([2.8]) == pytest.approx(30.3214, abs=1e-4)
+    assert model.cut([3.0]) == pytest.approx(28.3)
+    assert model.cut([2.8, 2.8]) == pytest.approx(30.3214 ** (-0.02 * 2.8 + 0.854))
 
 
 def test_speed_model_rejects_curves_that_do_not_fall():

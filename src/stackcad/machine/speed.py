@@ -143,9 +143,15 @@ class SpeedModel:
         if any(not v > 0 for v in self.weld_speeds):
             raise ValueError("weld speeds must be positive")
 
+    def s1_for(self, top: float) -> float:
+        """The single-sheet speed for a top sheet ``top`` mm thick: the depth a CO2 laser cuts
+        follows the energy per mm, so speed x depth stays (a 2.8 mm sheet on a 3 mm profile
+        is cut 3/2.8 faster, not with 7 % too much energy)."""
+        return self.s1 * self.thickness / top
+
     def cut(self, thicknesses: Sequence[float]) -> float:
         """Speed (mm/s) that cuts through ``thicknesses`` (top first)."""
-        return speed_through(thicknesses, self.s1, self.a, self.b)
+        return speed_through(thicknesses, self.s1_for(thicknesses[0]), self.a, self.b)
 
     def weld(self, thicknesses: Sequence[float], below: float, depth: float = 0.3) -> float:
         """Speed (mm/s) that cuts through ``thicknesses`` (top first) and ``depth`` of ``below``.
@@ -157,4 +163,4 @@ class SpeedModel:
         nominal = all(abs(t - self.thickness) <= self.tolerance * self.thickness for t in (*thicknesses, below))
         if n <= len(self.weld_speeds) and nominal:
             return self.weld_speeds[n - 1]
-        return speed_through(thicknesses, self.s1, self.a, self.b, below=below, fraction=depth)
+        return speed_through(thicknesses, self.s1_for(thicknesses[0]), self.a, self.b, below=below, fraction=depth)
