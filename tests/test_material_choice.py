@@ -57,3 +57,20 @@ def test_material_for_picks_the_nearest_nominal_thickness():
     with pytest.raises(ProfileError):
         material_for(3.31)
     assert load_machine("default")  # machines are not chosen by thickness
+
+
+def test_unequal_thicknesses_follow_the_recursion_sheet_by_sheet():
+    """thickness=[3, 2, 3]: S_1 of the top sheet (3 mm), then S_{n+1} = S_n^(a t + b) with
+    each next sheet's t going down: 2 mm, then 3 mm (PROCESS.md, Settings). By hand, with
+    acrylic-3mm's S_1 = 28.3, a = -0.020, b = 0.854:
+    S_2 = 28.3^(0.814) = 15.20 mm/s, S_3 = S_2^(0.794) = 8.68 mm/s."""
+    stack = Stack(sheets=3, thickness=[3, 2, 3], size=(60, 40), name="unequal")
+    stack.extrude(Pos(30, 20) * Rectangle(40, 20), sheets=0, name="plate")
+    job = stack.compile()
+    assert job.material == "acrylic-3mm" and job.verify().ok
+    through_all = [p for s in job.pen_plan() for p in s.pens if p.kind == "cut" and p.sheets == (0, 1, 2)]
+    assert through_all
+    s2 = 28.3 ** (-0.020 * 2 + 0.854)
+    s3 = s2 ** (-0.020 * 3 + 0.854)
+    assert s2 == pytest.approx(15.20, abs=0.01) and s3 == pytest.approx(8.68, abs=0.01)
+    assert all(p.required_speed == pytest.approx(s3, rel=1e-6) for p in through_all)
