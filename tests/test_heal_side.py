@@ -115,3 +115,31 @@ def test_no_heal_passes_within_the_keepout_of_another_body():
         _tab_beside_a_heal(0.3).compile()
     job = _tab_beside_a_heal(1.0).compile()
     assert job.verify().ok and [op.sheet for op in job.ops if op.kind == "heal"] == [1]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4))
+def test_random_stacks_plan_the_same_in_every_orientation(seed):
+    """The symmetry property on random stacks (walls, cavities, loose blocks, lids): the
+    design turned and mirrored plans the same ops and verifies."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_fewest_stages import random_stack
+
+    stack = random_stack(seed)
+    try:
+        job = stack.compile(machine="lightburn-co2")
+    except Exception as e:  # a random design no plan makes: nothing to compare
+        pytest.skip(f"seed {seed}: {e}")
+    counts = seconds = None
+    for turn, mirror in ORIENTATIONS:
+        where = f"seed {seed} turned {90 * turn} degrees{', mirrored' if mirror else ''}"
+        maps = _transform(job.sheet_maps, turn, mirror)
+        ops, stages, _ = plan(maps, job.process, requests=())
+        assert simulate(maps, ops, stages, job.process).ok, where
+        kinds = sorted(op.kind for op in ops)
+        assert counts is None or kinds == counts, f"{where}: {kinds} != {counts}"
+        t = Job(job.name, maps, job.bodies, stages, ops, job.process, job.material, job.machine).optimise().estimate()
+        assert seconds is None or t == pytest.approx(seconds, rel=0.01), f"{where}: {t:.1f} s, not {seconds:.1f} s"
+        counts, seconds = kinds, t
