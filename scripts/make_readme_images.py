@@ -38,15 +38,20 @@ PAPER = {
 ORDER = list(PAPER)
 
 NOTES = """\
-Times are `job.estimate()` on the default machine and material (ULS VLS3.50 profile,
-acrylic-3mm), which are not calibrated (see `docs/calibration.md`), so read them as
-proportions rather than minutes on your cutter. The paper's times are for its own
-designs, whose sizes it does not give.
+Times are laser time, `job.estimate()`, on the default machine and material (ULS VLS3.50
+profile, acrylic-3mm), which are not calibrated (see `docs/calibration.md`), so read them as
+proportions rather than minutes on your cutter; the report adds an allowance per manual step
+(laying sheets, focusing, removing surplus, table moves). Every pen runs at the energy per mm
+the speed model asks (within 2 %), which on the ULS's coarse speed steps means lower power at
+a slower step. The paper's times are for its own designs, whose sizes it does not give.
 
 The campus and the air hockey table are the paper's pyramids: no heals. The robot's arms
 and the pinball's flippers turn on the paper's axle with cover, whose cut through the
-cover is healed. The horse needs two stages, as in the paper: its body covers the surplus
-between the gears, which is taken out before the top sheet goes on."""
+cover is healed from the side where the cover is intact (inside the axle circle: the release
+outside it evaporates the other side). The horse needs two stages, as in the paper: its body
+covers the surplus between the gears, which is the only piece taken out before the top sheet
+goes on (the frame stays in place). Every op of every example is needed: deleting any op, or
+flipping the side of a release or heal, fails verify (`tests/test_mutations.py`)."""
 
 
 def build(name: str):
