@@ -28,6 +28,7 @@ RANK = {
     "model": 2,
     "machine": 2,
     "simulate": 3,
+    "importers": 3,  # drawings in (SVG, DXF, STEP): builds Stacks from model/, process/, errors
     "plan": 4,
     "job": 5,
     "export": 6,

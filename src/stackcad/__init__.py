@@ -1,7 +1,8 @@
 """stackcad: laser cutters that build assembled 3D objects from stacks of acrylic sheets.
 
 Public API: ``Stack`` (the model), ``Job`` (the compiled job), ``StackError`` (every
-error). build123d is imported only when geometry is first touched, so ``import stackcad``
+error), and ``import_svg``, ``import_dxf``, ``import_step`` (a drawing or an assembly into
+a Stack). build123d is imported only when geometry is first touched, so ``import stackcad``
 stays fast.
 """
 
@@ -12,7 +13,8 @@ from .process.constants import Process
 
 __version__ = "0.1.0"
 
-__all__ = ["Stack", "Job", "StackError", "Process", "__version__"]
+__all__ = ["Stack", "Job", "StackError", "Process", "import_svg", "import_dxf", "import_step", "__version__"]
+_IMPORTERS = ("import_svg", "import_dxf", "import_step")
 
 
 def __getattr__(name: str):
@@ -25,4 +27,8 @@ def __getattr__(name: str):
         from .job.job import Job
 
         return Job
+    if name in _IMPORTERS:
+        from . import importers
+
+        return getattr(importers, name)
     raise AttributeError(f"module 'stackcad' has no attribute {name!r}")

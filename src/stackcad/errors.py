@@ -39,6 +39,10 @@ class ModelFileError(StackError):
     """A model script cannot be run or defines no Stack."""
 
 
+class DrawingError(StackError):
+    """A drawing or CAD file (SVG, DXF, STEP) cannot be imported: names the file, layer, element and what to change."""
+
+
 def fmt_point(x: float, y: float) -> str:
     """Format a place the way every message does: (x, y) in mm with one decimal."""
     return f"({x:.1f}, {y:.1f})"

@@ -50,8 +50,18 @@ def _model_options(f):
     f = click.option(
         "--stages", default="auto", type=click.Choice(["auto", "incremental"]), show_default=True, help="Staging."
     )(f)
+    f = click.option(
+        "--thickness", type=float, default=None, expose_value=False, callback=_keep,
+        help="Sheet thickness in mm for a drawing (.svg, .dxf: default 3; .step: default from its heights).",
+    )(f)
     f = click.argument("model", type=click.Path(dir_okay=False, path_type=Path))(f)
     return f
+
+
+def _keep(ctx, param, value):
+    """Options the commands pass on without naming them (the drawing's --thickness)."""
+    ctx.ensure_object(dict)[param.name] = value
+    return value
 
 
 def _compile(model, stack_name, material, machine, stages):
@@ -59,7 +69,8 @@ def _compile(model, stack_name, material, machine, stages):
     from .modelfile import load_stacks, model_hash
 
     jobs = {}
-    for var, stack in load_stacks(model, stack_name).items():
+    thickness = (click.get_current_context().obj or {}).get("thickness")
+    for var, stack in load_stacks(model, stack_name, thickness=thickness).items():
         job = stack.compile(material=material, machine=machine, stages=stages)
         job.provenance = provenance(model_hash(model), "stackcad " + " ".join(sys.argv[1:]))
         jobs[var] = (stack, job)
@@ -73,7 +84,7 @@ def _compile(model, stack_name, material, machine, stages):
 @click.option("--preview", type=click.Path(dir_okay=False, path_type=Path), help="Write a picture (.png or .svg).")
 @click.option("--force", is_flag=True, help="Write the files even if the job does not verify (exit 1 still).")
 def build(model, stack_name, material, machine, stages, output, formats, preview, force):
-    """Compile MODEL (a .py file defining Stacks), print the report, write files with -o.
+    """Compile MODEL (a .py file defining Stacks, or a drawing: .svg, .dxf, .step), print the report, write files with -o.
 
     Everything is checked first: the formats, the preview's name, every Stack's compile and
     verify, and every file rendered in memory. Only then is anything written, and nothing

@@ -187,7 +187,7 @@ class Stack:
         solid = bd.extrude(bd.Sketch(moved) if len(moved) > 1 else moved[0], amount=top - bottom, dir=(0, 0, 1))
         return self._register(solid, name)
 
-    def add(self, shape, name: str | None = None, *, bodies_by: str | None = None):
+    def add(self, shape, name: str | None = None, *, bodies_by: str | None = None, names: Sequence[str] | None = None):
         """Add a prismatic build123d (or CadQuery) shape already placed on sheet boundaries.
 
         Args:
@@ -199,12 +199,16 @@ class Stack:
                 same colour weld into one body, different colours stay loose (the paper's rule).
                 A solid takes the ``color`` of its nearest coloured ancestor in the
                 compound's ``children`` tree.
+            names: with ``bodies_by``, the children's names in order (``shape.solids()``'s),
+                instead of ``name.0``, ``name.1``... (importers give the file's labels).
 
         Returns:
             The build123d shape (or the list of child shapes with ``bodies_by``).
         """
         if bodies_by is not None and bodies_by != "color":
             raise BodyError(f"bodies_by must be 'color', got {bodies_by!r}")
+        if names is not None and bodies_by is None:
+            raise BodyError("names= names the children of bodies_by='color': give bodies_by='color' too")
         shape = as_build123d(shape, name)
         if bodies_by is None:
             return self._register(shape, name)
@@ -212,8 +216,11 @@ class Stack:
         # every child is checked before any is registered: a failed add leaves the stack unchanged
         pending: list[Part] = []
         colours: dict[str, tuple | None] = {}
-        for i, (child, colour) in enumerate(coloured_solids(shape, base)):
-            part = self._prepare(child, f"{base}.{i}", pending)
+        children = coloured_solids(shape, base)
+        if names is not None and len(names) != len(children):
+            raise BodyError(f"part '{base}': names= gives {len(names)} names for {len(children)} solids: give one per solid")
+        for i, (child, colour) in enumerate(children):
+            part = self._prepare(child, names[i] if names is not None else f"{base}.{i}", pending)
             pending.append(part)
             colours[part.name] = colour_key(colour)
         if len(colours) > 1 and all(c is None for c in colours.values()):

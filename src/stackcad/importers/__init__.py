@@ -1,0 +1,16 @@
+"""Designs from the tools people already draw in: SVG (``import_svg``), DXF (``import_dxf``)
+and STEP (``import_step``) into a ``Stack``.
+
+Modules: ``svg`` (Inkscape layers, fills and colours), ``dxf`` (layers, closed contours,
+entity colours), ``step`` (a coloured, labelled assembly), ``shapes`` (what they share:
+sheet names, contours into regions, part names, items into a Stack). Each reads its file
+with a library loaded only when called.
+"""
+
+from __future__ import annotations
+
+from .dxf import import_dxf
+from .step import import_step
+from .svg import import_svg
+
+__all__ = ["import_svg", "import_dxf", "import_step"]

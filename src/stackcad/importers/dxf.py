@@ -1,0 +1,291 @@
+"""DXF in: a CAD drawing's closed outlines as a Stack.
+
+- **Sheets** by layer: a layer named ``sheet 0`` or ``sheets 1-2`` (``sheet_0`` too), or
+  the mapping ``layers={"base": 0, "lid": (1, 2)}``. Layers that are off or frozen are
+  left out.
+- **Outlines**: closed LWPOLYLINE and POLYLINE (bulges are arcs), CIRCLE, full ELLIPSE,
+  closed SPLINE, and chains of LINE, ARC, open polylines, elliptic arcs and splines whose
+  ends meet (within the stack's tolerance); blocks (INSERT) are exploded. Curves become
+  polylines within the stack's chordal tolerance. A closed outline inside another of the
+  same layer and colour is a hole.
+- **Bodies** by colour (true colour, else ACI; BYLAYER takes the layer's): each outer
+  outline is a part named ``<layer>.<handle>``; parts of different colours are loose from
+  each other, parts of one colour weld where they touch.
+- **Units**: ``$INSUNITS`` (mm when unitless). There is no page: the drawing's bounding
+  box grown by ``margin`` is the work area, its lower-left corner the origin.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+from shapely.affinity import translate
+
+from ..errors import DrawingError, fmt_point
+from ..model.parts import StackWarning
+from .shapes import MARGIN, Item, build, check_overlaps, check_ring, nested_regions, parse_sheets, span_text, work_area
+
+MM_PER_UNIT = {
+    0: 1.0, 1: 25.4, 2: 304.8, 4: 1.0, 5: 10.0, 6: 1000.0, 8: 25.4e-6, 9: 0.0254, 10: 914.4, 13: 1e-3, 14: 100.0,
+    21: 1200 / 3937 * 1000, 22: 1000 / 39.37,
+}
+"""mm per drawing unit, by $INSUNITS code (0, unitless, is taken as mm)."""
+OUTLINES = ("LWPOLYLINE", "POLYLINE", "CIRCLE", "ARC", "LINE", "ELLIPSE", "SPLINE")
+
+
+def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, name: str | None = None,
+               margin: float = MARGIN):
+    """Read a DXF drawing into a Stack (made, or ``stack`` added to), and return it.
+
+    Args:
+        path: the .dxf file.
+        stack: a Stack to add the parts to, in the drawing's own coordinates (mm). Defaults
+            to a new Stack round the drawing, one sheet per sheet its layers name.
+        thickness: sheet thickness in mm for a new Stack, one for all or one per sheet.
+        layers: layer name -> sheet (``0``), span (``(1, 2)``) or ``"sheets 1-2"``; layers not
+            in it are read by name (``sheet 0``, ``sheets 1-2``).
+        name: the new Stack's name (default: the file's stem); with ``stack``, a prefix for
+            the part names.
+        margin: mm of sheet round the drawing in a new Stack. Defaults to 5.
+
+    Raises:
+        DrawingError: the file, the layer and the entity's handle, and what to change.
+    """
+    import ezdxf
+
+    path = Path(path)
+    file = path.name
+    if not path.is_file():
+        raise DrawingError(f"{path}: no such file")
+    try:
+        doc = ezdxf.readfile(str(path))
+    except (OSError, ezdxf.DXFError) as e:
+        raise DrawingError(f"{file}: not readable as DXF ({type(e).__name__}: {e}): save it again as DXF") from e
+    code = int(doc.header.get("$INSUNITS", 0) or 0)
+    if code not in MM_PER_UNIT:
+        from ezdxf.units import decode
+
+        raise DrawingError(
+            f"{file}: the drawing's units ($INSUNITS {code}, '{decode(code) if 0 <= code <= 24 else '?'}') are not "
+            f"lengths stackcad cuts in: set them to mm (AutoCAD: UNITS, insertion scale Millimeters) and scale the "
+            f"drawing to mm"
+        )
+    scale = MM_PER_UNIT[code]
+    tolerance = stack.tolerance if stack is not None else 0.01
+    pieces, skipped = _pieces(doc, file, scale, tolerance)
+    if skipped:
+        warnings.warn(
+            f"{file}: not imported: " + ", ".join(f"{n} {k}" for k, n in sorted(skipped.items()))
+            + " (only closed outlines are: LWPOLYLINE, POLYLINE, CIRCLE, ELLIPSE, SPLINE, or LINE/ARC chains)",
+            StackWarning,
+            stacklevel=2,
+        )
+    spans = _spans({p["layer"] for p in pieces}, layers or {}, file, stack)
+    groups: dict[tuple[str, str], list] = {}
+    for p in pieces:
+        groups.setdefault((p["layer"], p["colour"]), []).append(p)
+    items: list[Item] = []
+    for (layer, colour), group in groups.items():
+        rings = _rings(group, file, layer, tolerance)
+        where = {owner: w for _, owner, w in rings}
+        regions = nested_regions([(r, owner) for r, owner, _ in rings], lambda o: where[o])
+        for owner, region in regions.items():
+            items.append(Item(f"{layer}.{owner}", spans[layer], colour, region, where[owner], len(items)))
+    if not items:
+        raise DrawingError(
+            f"{file}: no closed outlines in the model space: draw closed polylines or circles (or LINE/ARC chains "
+            f"whose ends meet) on layers named 'sheet 0', 'sheets 1-2'..."
+        )
+    sheets = max(it.span[1] for it in items) + 1
+    size = None
+    if stack is None:
+        x0 = min(it.region.bounds[0] for it in items)
+        y0 = min(it.region.bounds[1] for it in items)
+        x1 = max(it.region.bounds[2] for it in items)
+        y1 = max(it.region.bounds[3] for it in items)
+        (dx, dy), size = work_area((x0, y0, x1, y1), margin)
+        for it in items:
+            it.region = translate(it.region, dx, dy)
+    check_overlaps(items, "dxf")
+    prefix = f"{name}." if (name and stack is not None) else ""
+    return build(items, stack, sheets=sheets, thickness=thickness, size=size, name=name or path.stem, prefix=prefix)
+
+
+def _pieces(doc, file: str, scale: float, tolerance: float) -> tuple[list[dict], dict[str, int]]:
+    """Every outline entity as a polyline in mm: layer, colour, handle, points, closed."""
+    from ezdxf import path as dxfpath
+
+    pieces: list[dict] = []
+    skipped: dict[str, int] = {}
+    off: dict[str, int] = {}
+
+    def visit(entities, insert=None):
+        for e in entities:
+            kind = e.dxftype()
+            layer = e.dxf.get("layer", "0")
+            if insert is not None and layer == "0":
+                layer = insert["layer"]
+            table = doc.layers.get(layer) if doc.layers.has_entry(layer) else None
+            if table is not None and (table.is_off() or table.is_frozen()):
+                off[layer] = off.get(layer, 0) + 1
+                continue
+            handle = insert["handle"] if insert is not None else e.dxf.get("handle", "?")
+            if kind == "INSERT":
+                visit(e.virtual_entities(), insert or {"layer": layer, "handle": handle, "colour": _colour(e, doc, None)})
+                continue
+            if kind not in OUTLINES:
+                skipped[kind] = skipped.get(kind, 0) + 1
+                continue
+            where = f"{file}: layer '{layer}', {kind} {handle}"
+            try:
+                path = dxfpath.make_path(e)
+            except Exception as exc:  # ezdxf refuses degenerate entities its own way
+                raise DrawingError(f"{where}: cannot follow its outline ({exc}): redraw it") from exc
+            pts = [(v.x * scale, v.y * scale, v.z * scale) for v in path.flattening(tolerance / scale)]
+            if len(pts) < 2:
+                continue
+            zs = [p[2] for p in pts]
+            if max(zs) - min(zs) > tolerance:
+                raise DrawingError(
+                    f"{where} is not flat in the XY plane (z from {min(zs):.2f} to {max(zs):.2f} mm): "
+                    f"draw outlines in plan view (UCS World)"
+                )
+            xy = [(x, y) for x, y, _ in pts]
+            closed = math.hypot(xy[0][0] - xy[-1][0], xy[0][1] - xy[-1][1]) <= tolerance
+            colour = _colour(e, doc, insert["colour"] if insert is not None else None)
+            pieces.append({"layer": layer, "colour": colour, "handle": handle, "kind": kind, "points": xy,
+                           "closed": closed, "where": where})
+
+    visit(doc.modelspace())
+    for layer, n in sorted(off.items()):
+        warnings.warn(f"{file}: layer '{layer}' is off or frozen: its {n} entities are not imported", StackWarning, stacklevel=3)
+    return pieces, skipped
+
+
+def _colour(e, doc, block_colour: str | None) -> str:
+    """The entity's colour as '#rrggbb': its true colour, else its ACI (BYLAYER, BYBLOCK resolved)."""
+    from ezdxf import colors
+
+    if e.dxf.hasattr("true_color"):
+        return "#%02x%02x%02x" % colors.int2rgb(e.dxf.true_color)
+    aci = e.dxf.get("color", colors.BYLAYER)
+    if aci == colors.BYBLOCK:
+        if block_colour is not None:
+            return block_colour
+        aci = 7
+    if aci == colors.BYLAYER:
+        layer = e.dxf.get("layer", "0")
+        table = doc.layers.get(layer) if doc.layers.has_entry(layer) else None
+        if table is None:
+            aci = 7
+        elif table.dxf.hasattr("true_color"):
+            return "#%02x%02x%02x" % colors.int2rgb(table.dxf.true_color)
+        else:
+            aci = abs(table.color)
+    return "#%02x%02x%02x" % colors.aci2rgb(aci if 1 <= aci <= 255 else 7)
+
+
+def _spans(names: set[str], mapping: dict, file: str, stack) -> dict[str, tuple[int, int]]:
+    """Each layer's sheets: from ``mapping``, else from its name; a DrawingError for a layer naming none."""
+    out = {}
+    for layer in sorted(names):
+        given = mapping.get(layer)
+        if given is not None:
+            if isinstance(given, int) and not isinstance(given, bool):
+                s = (given, given) if given >= 0 else None
+            elif isinstance(given, str):
+                s = parse_sheets(given, bare=True)
+            else:
+                try:
+                    lo, hi = (int(v) for v in given)
+                    s = (lo, hi) if 0 <= lo <= hi else None
+                except (TypeError, ValueError):
+                    s = None
+            if s is None:
+                raise DrawingError(f"{file}: layers={{{layer!r}: {given!r}}} names no sheet: give a sheet (0), a span ((1, 2)) or 'sheets 1-2'")
+        else:
+            s = parse_sheets(layer.replace("_", " "))
+            if s is None:
+                raise DrawingError(
+                    f"{file}: layer '{layer}' names no sheet: rename it 'sheet 0' or 'sheets 0-2', or pass "
+                    f"layers={{{layer!r}: 0}}"
+                )
+        if stack is not None and s[1] >= len(stack.sheets):
+            raise DrawingError(
+                f"{file}: layer '{layer}' is on {span_text(s)}, but the stack has sheets 0..{len(stack.sheets) - 1}: "
+                f"map it to a sheet of the stack, or give the stack more sheets"
+            )
+        out[layer] = s
+    return out
+
+
+def _rings(group: list[dict], file: str, layer: str, tolerance: float) -> list[tuple[object, str, str]]:
+    """Closed outlines of one layer and colour: (ring, owner handle, where); open pieces chained."""
+    fix = "redraw it without the loop, or split it into outlines that do not cross"
+    out = []
+    open_pieces = []
+    for p in group:
+        if p["closed"]:
+            ring = check_ring(p["points"], p["where"], fix)
+            if ring is not None:
+                out.append((ring, p["handle"], p["where"]))
+        else:
+            open_pieces.append(p)
+    for chain in _chains(open_pieces, tolerance):
+        pts = list(chain[0][1])
+        for _, q in chain[1:]:
+            pts.extend(q[1:])
+        chain = [p for p, _ in chain]
+        names = ", ".join(f"{q['kind']} {q['handle']}" for q in chain[:4]) + (
+            f" and {len(chain) - 4} more" if len(chain) > 4 else ""
+        )
+        if math.hypot(pts[0][0] - pts[-1][0], pts[0][1] - pts[-1][1]) > tolerance:
+            raise DrawingError(
+                f"{file}: layer '{layer}': the outline through {names} is open: its ends at {fmt_point(*pts[0])} and "
+                f"{fmt_point(*pts[-1])} do not meet: close the gap (snap the ends together, or JOIN them into one "
+                f"closed polyline) or delete the stray pieces"
+            )
+        where = f"{file}: layer '{layer}', the outline of {names}" if len(chain) > 1 else chain[0]["where"]
+        ring = check_ring(pts, where, fix)
+        if ring is not None:
+            out.append((ring, chain[0]["handle"], where))
+    return out
+
+
+def _chains(pieces: list[dict], tolerance: float) -> list[list[tuple[dict, list]]]:
+    """Open pieces joined end to end into chains: [(piece, its points in chain order)]."""
+    left = list(pieces)
+    chains = []
+
+    def near(a, b) -> bool:
+        return math.hypot(a[0] - b[0], a[1] - b[1]) <= tolerance
+
+    def take(point, at_end: bool):
+        """A piece that continues the chain at ``point``, oriented to follow it (or precede it)."""
+        for q in left:
+            pts = q["points"]
+            if near(pts[0] if at_end else pts[-1], point):
+                left.remove(q)
+                return q, list(pts)
+            if near(pts[-1] if at_end else pts[0], point):
+                left.remove(q)
+                return q, list(pts[::-1])
+        return None
+
+    while left:
+        first = left.pop(0)
+        chain = [(first, list(first["points"]))]
+        while not near(chain[0][1][0], chain[-1][1][-1]):
+            nxt = take(chain[-1][1][-1], True)
+            if nxt is None:
+                break
+            chain.append(nxt)
+        while not near(chain[0][1][0], chain[-1][1][-1]):
+            prev = take(chain[0][1][0], False)
+            if prev is None:
+                break
+            chain.insert(0, prev)
+        chains.append(chain)
+    return chains

@@ -1,0 +1,137 @@
+"""STEP in: an assembly from any CAD tool as a Stack.
+
+Each solid is a part named after its label in the file (the solid's own, else its nearest
+labelled parent's; sanitised and made unique). Colours are the bodies: solids of one colour
+weld into one body, different colours are loose (``stack.add(..., bodies_by="color")``);
+a file without colours adds each solid on its own (touching solids weld). Without a stack,
+the sheets are the solids' distinct heights (every flat face's z, bottom first), or equal
+sheets of ``thickness``; the work area is the assembly's plan grown by ``margin``, its
+lower-left corner the origin, and its bottom at z = 0. Solids that are not prisms on those
+sheets are refused with the stack's own located errors.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import DrawingError, StackError
+from .shapes import MARGIN, part_names, work_area
+
+
+def import_step(path, stack=None, thickness: float | None = None, *, name: str | None = None, margin: float = MARGIN):
+    """Read a STEP assembly into a Stack (made, or ``stack`` added to), and return it.
+
+    Args:
+        path: the .step / .stp file.
+        stack: a Stack to add the solids to, where the file puts them. Defaults to a new one.
+        thickness: for a new Stack, equal sheets of this thickness (mm) from the bottom of
+            the assembly to its top. Defaults to None: one sheet between each two distinct
+            heights of the solids' flat faces.
+        name: the new Stack's name (default: the file's stem); with ``stack``, a prefix for
+            the part names.
+        margin: mm of sheet round the assembly in a new Stack. Defaults to 5.
+
+    Raises:
+        DrawingError: the file cannot be read or holds no solids; StackError subclasses
+        from ``stack.add`` (a solid that is not a prism on the sheets), each naming the file.
+    """
+    import build123d as bd
+
+    from ..model.stack import Stack
+
+    path = Path(path)
+    file = path.name
+    if not path.is_file():
+        raise DrawingError(f"{path}: no such file")
+    try:
+        shape = bd.import_step(str(path))
+    except Exception as e:  # OCP reports a bad file as a generic failure
+        raise DrawingError(f"{file}: not readable as STEP ({type(e).__name__}: {e}): export it again as STEP (AP214)") from e
+    leaves = _leaves(shape)
+    if not leaves:
+        raise DrawingError(f"{file}: no solids in the file: export the parts as solids, not surfaces or meshes")
+    coloured = any(colour is not None for _, _, colour in leaves)
+    if stack is None:
+        bb = shape.bounding_box()
+        (dx, dy), size = work_area((bb.min.X, bb.min.Y, bb.max.X, bb.max.Y), margin)
+        move = bd.Location((dx, dy, -bb.min.Z))
+        levels = _levels([solid.moved(move) for solid, _, _ in leaves], bb.max.Z - bb.min.Z, thickness, file)
+        stack = Stack(thickness=[b - a for a, b in zip(levels, levels[1:])], size=size, name=name or path.stem)
+        prefix = ""
+    else:
+        move = None
+        prefix = f"{name}." if name else ""
+    names = part_names([prefix + label for _, label, _ in leaves], {p.name for p in stack.parts}, fallback="solid")
+    try:
+        if coloured:
+            placed = shape.moved(move) if move is not None else shape
+            stack.add(placed, name=names[0], bodies_by="color", names=names)
+        else:
+            for (solid, _, _), part in zip(leaves, names):
+                stack.add(solid.moved(move) if move is not None else solid, name=part)
+    except StackError as e:
+        raise type(e)(f"{file}: {e}") from e
+    return stack
+
+
+UNNAMED = {"COMPOUND", "SOLID", "SHELL", "COMPSOLID"}
+"""Labels build123d writes for shapes that have none (their kind): no name of the user's."""
+
+
+def _leaves(shape) -> list[tuple[object, str, object]]:
+    """(solid, label, colour) for every solid, depth first as ``shape.solids()`` gives them:
+    the label is the solid's own, else its nearest labelled parent's (numbered when it holds
+    several); the colour its nearest coloured ancestor's."""
+    out: list[tuple[object, str, object]] = []
+
+    def walk(node, label: str, colour) -> None:
+        own = getattr(node, "label", "") or ""
+        label = own if own and own.upper() not in UNNAMED else label
+        colour = getattr(node, "color", None) or colour
+        kids = list(getattr(node, "children", None) or ())
+        if kids:
+            for kid in kids:
+                walk(kid, label, colour)
+            return
+        solids = list(node.solids())
+        for i, _ in enumerate(solids):
+            out.append((None, f"{label}.{i}" if len(solids) > 1 else label, colour))
+
+    walk(shape, "", None)
+    solids = list(shape.solids())
+    if len(solids) != len(out):
+        return [(s, getattr(s, "label", "") or "solid", None) for s in solids]
+    return [(s, label or "solid", colour) for s, (_, label, colour) in zip(solids, out)]
+
+
+def _levels(solids, height: float, thickness: float | None, file: str) -> list[float]:
+    """Sheet boundaries (from z = 0): the distinct heights of the flat faces, or equal sheets."""
+    snap = 1e-3
+    if thickness is not None:
+        if not (isinstance(thickness, (int, float)) and thickness > 0):
+            raise DrawingError(f"{file}: thickness must be a positive number of mm, got {thickness!r}")
+        n = round(height / thickness)
+        if n < 1 or abs(n * thickness - height) > snap:
+            raise DrawingError(
+                f"{file}: the assembly is {height:.3f} mm tall, not a whole number of {thickness:g} mm sheets: "
+                f"give the thickness its sheets have, or leave it out to take the sheets from the solids' heights"
+            )
+        return [i * thickness for i in range(n + 1)]
+    zs: list[float] = []
+    for solid in solids:
+        for face in solid.faces():
+            if face.geom_type.name == "PLANE" and abs(abs(face.normal_at().Z) - 1) < 1e-6:
+                z = face.center().Z
+                if all(abs(z - other) > snap for other in zs):
+                    zs.append(z)
+    zs.sort()
+    if zs and zs[0] > snap:
+        zs.insert(0, 0.0)
+    if zs and zs[-1] < height - snap:
+        zs.append(height)
+    if len(zs) < 2:
+        raise DrawingError(
+            f"{file}: the solids have no flat tops and bottoms to take sheets from: give thickness=, or model "
+            f"them as prisms (extrusions between flat faces)"
+        )
+    return [max(0.0, round(z, 6)) for z in zs]
