@@ -10,6 +10,7 @@ the stack as it was. Only stackcad's public API is used: ``Stack`` and its metho
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Iterable, Union
 
@@ -119,61 +120,117 @@ class Placed:
 # -- parameter checks -----------------------------------------------------------------
 
 
-def positive(name: str, value: float, master: str, hint: str = "") -> float:
-    """``value`` as a float, or ParameterError naming ``name`` unless it is > 0."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{master}: {name} must be a number of mm, got {value!r}") from None
-    if not v > 0 or math.isinf(v):
-        raise ParameterError(f"{master}: {name}={value!r} must be a positive length in mm{hint}")
+MAX_MM = 10_000.0
+"""mm: the longest length a master takes (the widest work area a Stack takes)."""
+MAX_KERF = 5.0
+"""mm: the widest kerf a master designs clearances for."""
+
+
+def _real(value) -> float | None:
+    """``value`` as a float if it is a real number (not a string or a bool), else None."""
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return float(value)
+    return None
+
+
+def _shown(value) -> str:
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, numbers.Integral)):
+        return f"{float(value):g}"
+    return repr(value)
+
+
+def positive(name: str, value: float, master: str, hint: str = "", *, high: float = MAX_MM) -> float:
+    """``value`` as a float, or ParameterError naming ``name`` unless it is a real number
+    with 0 < value <= ``high`` (mm). The message has the form of every input check:
+    ``<master>: <name> must be <the allowed range>, got <value>: <what to change>``."""
+    v = _real(value)
+    if v is None or not (math.isfinite(v) and 0 < v <= high):
+        fix = hint.lstrip(": ;,") if hint else f"give {name} in mm"
+        raise ParameterError(
+            f"{master}: {name} must be a finite positive number of mm, at most {high:g}, got {_shown(value)}: {fix}"
+        )
     return v
 
 
 def at_least(name: str, value: float, minimum: float, master: str, why: str) -> float:
     """ParameterError naming ``name`` unless ``value >= minimum``; ``why`` says what the minimum is."""
-    v = positive(name, value, master)
+    v = positive(name, value, master, f"make {name} at least {minimum:.3g} mm ({why})")
     if v < minimum - 1e-9:
         raise ParameterError(f"{master}: {name}={v:g} mm is too small: {why}; make {name} at least {minimum:.3g} mm")
     return v
 
 
-def whole(name: str, value: int, minimum: int, master: str, why: str) -> int:
-    """ParameterError naming ``name`` unless ``value`` is a whole number >= ``minimum``."""
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ParameterError(f"{master}: {name} must be a whole number, got {value!r}")
+def whole(name: str, value: int, minimum: int, master: str, why: str, maximum: int = 100_000) -> int:
+    """ParameterError naming ``name`` unless ``value`` is a whole number from ``minimum`` to ``maximum``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ParameterError(
+            f"{master}: {name} must be a whole number from {minimum} to {maximum}, got {_shown(value)}: {why}"
+        )
     if value < minimum:
         raise ParameterError(f"{master}: {name}={value} is too few: {why}; make {name} at least {minimum}")
-    return value
+    if value > maximum:
+        raise ParameterError(
+            f"{master}: {name} must be a whole number from {minimum} to {maximum}, got {value}: make {name} smaller"
+        )
+    return int(value)
+
+
+def degrees(name: str, value: float, master: str) -> float:
+    """``value`` in degrees, a finite real number from -3600 to 3600 (ten turns), or ParameterError."""
+    v = _real(value)
+    if v is None or not (math.isfinite(v) and -3600 <= v <= 3600):
+        raise ParameterError(
+            f"{master}: {name} must be a finite number of degrees from -3600 to 3600, got {_shown(value)}: "
+            f"give the angle in degrees counterclockwise, e.g. 30"
+        )
+    return v
 
 
 def kerf_of(stack: Stack, kerf: float | None, master: str) -> float:
     """The kerf to design clearances for: ``kerf`` or the stack's process kerf (0.2 mm by default)."""
-    return positive("kerf", stack.process.kerf if kerf is None else kerf, master)
+    return positive(
+        "kerf", stack.process.kerf if kerf is None else kerf, master,
+        "give the laser's kerf in mm, or leave it out for the stack's", high=MAX_KERF,
+    )
 
 
 def point(at: PointLike, master: str) -> Point:
-    """(x, y) of a point or of a placed master's ``center``."""
+    """(x, y) of a point or of a placed master's ``center``: real numbers, finite, within
+    the largest work area (a point outside this stack's is refused when the parts are laid out)."""
     if isinstance(at, Placed):
         return at.center
-    try:
-        x, y = (float(v) for v in at)
-    except (TypeError, ValueError):
+    coords = None
+    if not isinstance(at, (str, bytes)) and hasattr(at, "__iter__"):
+        coords = [_real(v) for v in at]
+    if coords is None or len(coords) != 2 or any(c is None for c in coords):
         raise ParameterError(
-            f"{master}: at must be an (x, y) point in mm or a placed master, got {at!r}"
-        ) from None
-    return (x, y)
+            f"{master}: at must be an (x, y) point in mm or a placed master, got {_shown(at)}: give e.g. at=(50, 25)"
+        )
+    if not all(math.isfinite(c) and -MAX_MM <= c <= MAX_MM for c in coords):
+        raise ParameterError(
+            f"{master}: at must be an (x, y) point of finite numbers of mm from {-MAX_MM:g} to {MAX_MM:g}, "
+            f"got {_shown(at)}: give a point inside the work area"
+        )
+    return (coords[0], coords[1])
 
 
 def span(stack: Stack, sheets: SheetsLike, param: str, master: str) -> tuple[int, int]:
     """``sheets`` as (first, last); PlacementError unless both exist in ``stack``."""
     n = len(stack.sheets)
-    try:
-        lo, hi = (sheets, sheets) if isinstance(sheets, int) and not isinstance(sheets, bool) else map(int, sheets)
-    except (TypeError, ValueError):
+
+    def index(v) -> bool:
+        return isinstance(v, numbers.Integral) and not isinstance(v, bool)
+
+    pair = None if isinstance(sheets, (str, bytes)) or not hasattr(sheets, "__iter__") else list(sheets)
+    if index(sheets):
+        lo = hi = int(sheets)
+    elif pair is not None and len(pair) == 2 and all(index(v) for v in pair):
+        lo, hi = (int(v) for v in pair)
+    else:
         raise ParameterError(
-            f"{master}: {param} must be a sheet index or a (first, last) pair, got {sheets!r}: give e.g. {param}=1"
-        ) from None
+            f"{master}: {param} must be a sheet index from 0 to {n - 1} or a (first, last) pair of them, "
+            f"got {_shown(sheets)}: give e.g. {param}=1"
+        )
     if not (0 <= lo <= hi < n):
         raise PlacementError(
             f"{master}: {param}={sheets!r} is not in this stack, which has sheets 0..{n - 1}: "
@@ -338,11 +395,33 @@ def footprint(sketch, tolerance: float = 0.01):
     return unary_union(polys)
 
 
-def place(sketch, at: Point, angle: float = 0.0):
-    """``sketch`` (drawn about the origin) rotated by ``angle`` degrees, then moved to ``at``."""
+def place(sketch, at: Point, angle: float = 0.0, master: str | None = None):
+    """``sketch`` (drawn about the origin) rotated by ``angle`` degrees, then moved to ``at``.
+
+    ``angle`` is checked (:func:`degrees`); the message names ``master``, by default the
+    master whose function called this one (its ``master`` or ``layout.master``).
+    """
     from build123d import Pos, Rot
 
-    return Pos(at[0], at[1]) * (Rot(Z=angle) * sketch if angle else sketch)
+    turn = degrees("its angle (angle= or rotation=)", angle, master or _calling_master())
+    return Pos(at[0], at[1]) * (Rot(Z=turn) * sketch if turn else sketch)
+
+
+def _calling_master() -> str:
+    """The name of the master being placed: the ``master`` (or ``layout.master``) of the
+    nearest calling frame that has one."""
+    import sys
+
+    frame = sys._getframe(2)
+    for _ in range(4):
+        if frame is None:
+            break
+        local = frame.f_locals
+        name = local.get("master") or getattr(local.get("layout"), "master", None)
+        if isinstance(name, str):
+            return name
+        frame = frame.f_back
+    return "the master"
 
 
 def polar(at: Point, radius: float, angle: float) -> Point:

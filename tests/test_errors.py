@@ -209,10 +209,10 @@ def test_empty_part(unchanged):
 @pytest.mark.parametrize(
     "kwargs,sheet,text",
     [
-        (dict(sheets=2, thickness=0), 0, "thickness 0 mm"),
-        (dict(sheets=2, thickness=-3), 0, "thickness -3 mm"),
-        (dict(thickness=[3, 3, -0.5]), 2, "thickness -0.5 mm"),
-        (dict(thickness=[3, math.nan]), 1, "thickness nan mm"),
+        (dict(sheets=2, thickness=0), 0, "thickness of sheet 0 must be a finite positive number of mm, at most 100, got 0:"),
+        (dict(sheets=2, thickness=-3), 0, "got -3:"),
+        (dict(thickness=[3, 3, -0.5]), 2, "got -0.5:"),
+        (dict(thickness=[3, math.nan]), 1, "got nan:"),
     ],
 )
 def test_non_positive_thickness(kwargs, sheet, text):
@@ -237,12 +237,12 @@ def test_empty_thickness_list():
 
 @pytest.mark.parametrize("size", [(0, 50), (100, -1)])
 def test_bad_work_area(size):
-    with pytest.raises(StackDefinitionError, match="work area size must be positive"):
+    with pytest.raises(StackDefinitionError, match=r"work area's (width|height) \(size\) must be a finite positive"):
         Stack(size=size)
 
 
 def test_bad_tolerance():
-    with pytest.raises(StackDefinitionError, match="tolerance must be positive"):
+    with pytest.raises(StackDefinitionError, match="tolerance must be a finite number of mm from 0.0001 to 1, got 0"):
         Stack(tolerance=0)
 
 

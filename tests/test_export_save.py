@@ -3,6 +3,7 @@ determinism and atomicity."""
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -10,7 +11,7 @@ import pytest
 from test_export_jobs import demo_job, many_settings_job, two_stage_job
 
 from stackcad import export
-from stackcad.errors import ProfileError
+from stackcad.errors import OutputError, ProfileError
 from stackcad.job import Job
 
 
@@ -112,7 +113,7 @@ def test_a_failed_write_leaves_the_folder_as_it_was(tmp_path, monkeypatch):
     monkeypatch.setattr(Path, "write_bytes", fails_on_third)
     changed = demo_job()
     changed.ops.pop()
-    with pytest.raises(OSError, match="disk full"):
+    with pytest.raises(OutputError, match=f"cannot write {re.escape(str(target))}/: disk full"):  # was a raw OSError
         changed.save(target)
     monkeypatch.undo()
     assert snapshot(target) == before
@@ -122,7 +123,9 @@ def test_a_failed_write_leaves_the_folder_as_it_was(tmp_path, monkeypatch):
 def test_stale_sets_of_an_earlier_build_are_removed(tmp_path):
     many_settings_job().save(tmp_path, machine="uls-vls3.50", name="job")
     (tmp_path / "notes.txt").write_text("mine")
-    demo_job().save(tmp_path, machine="uls-vls4.60", name="job")  # one set now
+    with pytest.raises(OutputError, match=r"holds files stackcad did not write \(1\): notes.txt"):  # was written beside it
+        demo_job().save(tmp_path, machine="uls-vls4.60", name="job")
+    demo_job().save(tmp_path, machine="uls-vls4.60", name="job", force=True)  # one set now
     assert sorted(p.name for p in tmp_path.glob("job.stage*")) == [
         "job.stage1.set1.dxf", "job.stage1.set1.las", "job.stage1.set1.settings.csv", "job.stage1.set1.svg"]
     assert (tmp_path / "notes.txt").read_text() == "mine"

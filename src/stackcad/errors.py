@@ -39,6 +39,14 @@ class ModelFileError(StackError):
     """A model script cannot be run or defines no Stack."""
 
 
+class JobFormatError(StackError):
+    """A job.json file is not a valid stackcad job: the message gives the key path and what is wrong."""
+
+
+class OutputError(StackError):
+    """An output folder cannot be written: files stackcad did not write are in it, or the system refused."""
+
+
 class DrawingError(StackError):
     """A drawing or CAD file (SVG, DXF, STEP) cannot be imported: names the file, layer, element and what to change."""
 

@@ -142,7 +142,7 @@ class CalibrationPattern:
         out = self.outputs(formats, stem)
         if (directory / measurement_file(stem)).exists():
             del out[measurement_file(stem)]
-        return files.commit(directory, out, stem)
+        return files.commit(directory, out, stem, keep=[measurement_file(stem)])
 
 
 def measurement_file(stem: str) -> str:

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import click
 
-EXIT_OK, EXIT_FAILED_VERIFY, EXIT_ERROR = 0, 1, 2
-"""Exit codes: 0 done, 1 the job does not verify, 2 bad input (a StackError)."""
+EXIT_OK, EXIT_FAILED_VERIFY, EXIT_ERROR, EXIT_INTERRUPTED = 0, 1, 2, 130
+"""Exit codes: 0 done, 1 the job does not verify, 2 bad input (a StackError), 130 interrupted."""
 
 
 class _Group(click.Group):
@@ -18,6 +18,11 @@ class _Group(click.Group):
             return super().invoke(ctx)
         except (click.exceptions.Exit, click.exceptions.ClickException, click.exceptions.Abort):
             raise  # click's own: usage errors print their usage and exit 2
+        except KeyboardInterrupt as e:  # Ctrl-C, or a model that raised it: not "does not verify"
+            if ctx.obj and ctx.obj.get("debug"):
+                raise
+            click.echo("stackcad: interrupted" + (f" {e}" if str(e) else ""), err=True)
+            ctx.exit(EXIT_INTERRUPTED)
         except Exception as e:  # StackError: a short message; anything else too, unless --debug
             from ..errors import StackError
 
@@ -37,7 +42,7 @@ class _Group(click.Group):
 def main(ctx, debug):
     """Compile build123d models of stacked acrylic sheets into laser jobs that cut, weld, heal and release.
 
-    Exit codes: 0 done, 1 the job does not verify, 2 bad input.
+    Exit codes: 0 done, 1 the job does not verify, 2 bad input, 130 interrupted.
     """
     ctx.ensure_object(dict)
     ctx.obj["debug"] = debug
@@ -46,7 +51,9 @@ def main(ctx, debug):
 def _model_options(f):
     f = click.option("--stack", "stack_name", metavar="NAME", help="Build only the Stack bound to this variable.")(f)
     f = click.option("--material", default=None, help="Material profile name or TOML path.")(f)
-    f = click.option("--machine", default=None, help="Machine profile name or TOML path.")(f)
+    f = click.option(
+        "--machine", default=None, help="Machine profile name or TOML path (build: several, comma-separated)."
+    )(f)
     f = click.option(
         "--stages", default="auto", type=click.Choice(["auto", "incremental"]), show_default=True, help="Staging."
     )(f)
@@ -64,31 +71,111 @@ def _keep(ctx, param, value):
     return value
 
 
-def _compile(model, stack_name, material, machine, stages):
+def _load(model: Path, stack_name: str | None) -> dict:
+    """What MODEL holds: {variable: Stack} of a model script or drawing (cli.modelfile), or
+    {name: Job} of a job file (``.json``: Job.from_json) to verify or export again."""
+    from ..errors import ModelFileError
+
+    if model.suffix.lower() == ".json":
+        from ..job.job import Job
+
+        job = Job.from_json(model)
+        if stack_name not in (None, job.name):
+            raise ModelFileError(f"{model} is a job file, which holds one job ('{job.name}'): leave out --stack")
+        return {job.name: job}
+    from .modelfile import load_stacks
+
+    thickness = (click.get_current_context().obj or {}).get("thickness")
+    try:
+        return load_stacks(model, stack_name, thickness=thickness)
+    except SystemExit as e:  # the model's own sys.exit(): it is no build, successful or not
+        raise ModelFileError(
+            f"{_line_in(model, e)}: the model called sys.exit({e.code!r}) instead of defining its Stacks: "
+            f'remove the call, or put it under if __name__ == "__main__":'
+        ) from None
+    except KeyboardInterrupt as e:
+        raise KeyboardInterrupt(f"while running {_line_in(model, e)}") from None
+
+
+def _line_in(model: Path, e: BaseException) -> str:
+    """``model:line`` of the innermost frame of ``e``'s traceback in the model file."""
+    import traceback
+
+    frames = traceback.extract_tb(e.__traceback__)
+    here = model.resolve()
+    return next((f"{model}:{f.lineno}" for f in reversed(frames) if Path(f.filename).resolve() == here), str(model))
+
+
+def _compile(model, stack_name, material, machine, stages, loaded: dict | None = None) -> dict:
+    """{variable: (Stack or None, Job)} on one machine: the model's Stacks compiled, or the
+    job file's job (``loaded``: what ``_load`` gave, to compile it for several machines)."""
+    from ..job.job import Job
     from ..job.provenance import provenance
-    from .modelfile import load_stacks, model_hash
+    from .modelfile import model_hash
 
     jobs = {}
-    thickness = (click.get_current_context().obj or {}).get("thickness")
-    for var, stack in load_stacks(model, stack_name, thickness=thickness).items():
+    for var, stack in (_load(model, stack_name) if loaded is None else loaded).items():
+        if isinstance(stack, Job):
+            jobs[var] = (None, _job_on(stack, model, material, machine, stages))
+            continue
         job = stack.compile(material=material, machine=machine, stages=stages)
         job.provenance = provenance(model_hash(model), "stackcad " + " ".join(sys.argv[1:]))
         jobs[var] = (stack, job)
     return jobs
 
 
+def _job_on(job, model: Path, material, machine, stages):
+    """A job read from a file, for ``machine`` (default: its own); it keeps its material."""
+    import dataclasses
+
+    from ..errors import ModelFileError
+    from ..machine.profiles import load_machine
+
+    ctx = click.get_current_context()
+    if material is not None or ctx.get_parameter_source("stages") == click.core.ParameterSource.COMMANDLINE:
+        raise ModelFileError(
+            f"{model} is a compiled job: its ops and process numbers come from material {job.material}, so "
+            f"--material and --stages do not apply; build the model again to change them"
+        )
+    if machine is None:
+        return job
+    ref = str(Path(machine).resolve()) if str(machine).endswith(".toml") else load_machine(machine).name
+    return dataclasses.replace(job, machine=ref)
+
+
+def _machines(machine: str | None) -> list[str | None]:
+    """``--machine a,b``: each one (duplicates once); ``[None]`` for the default."""
+    if machine is None:
+        return [None]
+    names = list(dict.fromkeys(m.strip() for m in machine.split(",") if m.strip()))
+    if not names:
+        raise click.BadParameter("give a machine profile name or TOML path", param_hint="--machine")
+    return names
+
+
 @main.command()
 @_model_options
 @click.option("-o", "--output", type=click.Path(file_okay=False, path_type=Path), help="Write the job's files here.")
-@click.option("--format", "formats", default=None, help="Comma-separated: svg,las,lbrn2,gcode,dxf (default: the machine's).")
+@click.option(
+    "--format", "formats", default=None,
+    help="Comma-separated: svg,las,lbrn2,gcode,dxf, or all (default: the machine's; all: every one it takes).",
+)
 @click.option("--preview", type=click.Path(dir_okay=False, path_type=Path), help="Write a picture (.png or .svg).")
-@click.option("--force", is_flag=True, help="Write the files even if the job does not verify (exit 1 still).")
+@click.option(
+    "--force", is_flag=True,
+    help="Write the files even if the job does not verify (exit 1 still), or into a folder holding files stackcad did not write.",
+)
 def build(model, stack_name, material, machine, stages, output, formats, preview, force):
     """Compile MODEL (a .py file defining Stacks, or a drawing: .svg, .dxf, .step), print the report, write files with -o.
 
-    Everything is checked first: the formats, the preview's name, every Stack's compile and
-    verify, and every file rendered in memory. Only then is anything written, and nothing
-    is written for a job that does not verify unless --force.
+    MODEL may also be a job file (job.json): it is verified and exported again.
+    Everything is checked first: the formats, the preview's name, the output folder, every
+    Stack's compile and verify, and every file rendered in memory. Only then is anything
+    written, the folder at once, and nothing is written for a job that does not verify
+    unless --force. The folder is stackcad's: its .stackcad.json lists what it wrote, a new
+    build replaces exactly that, and a folder holding other files is refused unless --force.
+    With several Stacks, each gets a subfolder; with several machines (--machine a,b), each
+    machine does.
     """
     from .. import export
     from ..machine.profiles import as_machine, as_material
@@ -96,60 +183,109 @@ def build(model, stack_name, material, machine, stages, output, formats, preview
     fmts = [f.strip() for f in formats.split(",") if f.strip()] if formats else None
     if preview is not None and preview.suffix.lower() not in (".png", ".svg"):
         raise click.BadParameter(f"{preview}: give a .png or .svg file name", param_hint="--preview")
-    for fmt in fmts or ():
+    if fmts == ["all"]:
+        fmts = "all"
+    for fmt in fmts if isinstance(fmts, list) else ():
         if fmt not in export.WRITERS:
-            raise click.BadParameter(f"unknown format {fmt!r}: choose from {', '.join(export.WRITERS)}", param_hint="--format")
-    jobs = _compile(model, stack_name, material, machine, stages)
-    failed, files, pictures = False, {}, {}
-    for var, (stack, job) in jobs.items():
-        click.echo(stack.summary())
-        outcome = job.verify()
-        click.echo(_report(job, outcome))
-        failed |= not outcome.ok
-        if output is not None:  # rendered now, written once everything has passed
-            target = output / var if len(jobs) > 1 else output
-            mach, mat = as_machine(None, job.machine), as_material(None, job.material)
-            stem = export.files.safe_name(job.name)
-            files[target] = (export.outputs(job, mach, mat, fmts, stem), stem)
-        if preview is not None:
-            from ..preview import to_png, to_svg
+            choices = ", ".join([*export.WRITERS, "all"])
+            raise click.BadParameter(f"unknown format {fmt!r}: choose from {choices}", param_hint="--format")
+    machines = _machines(machine)
+    if output is not None:
+        export.files.precheck(output, force)  # a folder that will be refused, before the compile
+    loaded = _load(model, stack_name)
+    failed, folder, pictures = False, {}, {}
+    for k, mach_name in enumerate(machines):
+        jobs = _compile(model, stack_name, material, mach_name, stages, loaded)
+        for var, (stack, job) in jobs.items():
+            click.echo(stack.summary() if stack is not None else _job_summary(job, model))
+            outcome = job.verify()
+            click.echo(_report(job, outcome))
+            failed |= not outcome.ok
+            mach = as_machine(None, job.machine)
+            if output is not None:  # rendered now, written once everything has passed
+                stem = export.files.safe_name(job.name)
+                chosen = list(mach.formats) if fmts == "all" else fmts
+                rendered = export.outputs(job, mach, as_material(None, job.material), chosen, stem)
+                parts = [export.files.safe_name(mach.name)] if len(machines) > 1 else []
+                sub = "/".join(parts + ([var] if len(jobs) > 1 else []))
+                info = {"name": stem, "model": str(model), "stack": var}
+                folder.update(export.files.nested(sub, rendered, **info) if sub else rendered)
+                top = {"model": str(model)} if sub else info  # a folder of folders names no one stack
+            if preview is not None and k == 0:
+                from ..preview import to_png, to_svg
 
-            out = preview.with_name(f"{preview.stem}.{var}{preview.suffix}") if len(jobs) > 1 else preview
-            pictures[out] = to_png(job) if out.suffix.lower() == ".png" else to_svg(job).encode("utf-8")
+                out = preview.with_name(f"{preview.stem}.{var}{preview.suffix}") if len(jobs) > 1 else preview
+                pictures[out] = to_png(job) if out.suffix.lower() == ".png" else to_svg(job).encode("utf-8")
+    if output is not None:  # a picture inside the folder is one of its files
+        for out in list(pictures):
+            inside = _inside(out, output)
+            if inside is not None:
+                folder[inside] = pictures.pop(out)
     if failed and not force:
-        if files or pictures:
+        if folder or pictures:
             click.echo("not writing files: the job does not verify (--force writes them anyway)", err=True)
         sys.exit(EXIT_FAILED_VERIFY)
-    for target, (rendered, stem) in files.items():
-        written = export.files.commit(target, rendered, stem)
-        click.echo(f"wrote {len(written)} files to {target}")
+    if output is not None:
+        written = export.files.commit(output, folder, force=force, **top)
+        count = sum(1 for p in written if p.name != export.files.MANIFEST)
+        click.echo(f"wrote {count} files to {output}")
     for out, data in pictures.items():
         _write_atomic(out, data)
         click.echo(f"wrote {out}")
     sys.exit(EXIT_FAILED_VERIFY if failed else EXIT_OK)
 
 
+def _inside(path: Path, folder: Path) -> str | None:
+    """``path`` relative to ``folder`` (with ``/``), if it lies inside it."""
+    try:
+        return path.resolve().relative_to(folder.resolve()).as_posix()
+    except ValueError:
+        return None
+
+
 def _write_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
+    from ..errors import OutputError
+
     tmp = path.with_name(f".{path.name}.tmp")
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         tmp.write_bytes(data)
         tmp.replace(path)
+    except OSError as e:
+        why = e.strerror[0].lower() + e.strerror[1:] if e.strerror else str(e)
+        raise OutputError(f"cannot write {path}: {why}") from None
     finally:
-        tmp.unlink(missing_ok=True)
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
 
 
 @main.command()
 @_model_options
 def verify(model, stack_name, material, machine, stages):
-    """Simulate MODEL's job and print what comes out, piece by piece; exit 1 if it fails."""
-    jobs = _compile(model, stack_name, material, machine, stages)
+    """Simulate MODEL's job and print what comes out, piece by piece; exit 1 if it fails.
+
+    MODEL is a model script, a drawing, or a job file (job.json), simulated as it is.
+    """
+    loaded = _load(model, stack_name)
     failed = False
-    for var, (stack, job) in jobs.items():
-        outcome = job.verify()
-        click.echo(f"{var}: " + str(outcome))
-        failed |= not outcome.ok
+    for mach_name in _machines(machine):
+        for var, (stack, job) in _compile(model, stack_name, material, mach_name, stages, loaded).items():
+            outcome = job.verify()
+            click.echo(f"{var}: " + str(outcome))
+            failed |= not outcome.ok
     sys.exit(EXIT_FAILED_VERIFY if failed else EXIT_OK)
+
+
+def _job_summary(job, model: Path) -> str:
+    n = len(job.stages)
+    return (
+        f"job '{job.name}' read from {model}: {len(job.sheet_maps)} sheets "
+        f"({', '.join(f'{t:g}' for t in job.thicknesses)} mm), work area {job.width:g} x {job.height:g} mm, "
+        f"{len(job.bodies)} bodies, {len(job.ops)} ops in {n} stage{'s' if n != 1 else ''}, "
+        f"material {job.material}, machine {job.machine}"
+    )
 
 
 def _report(job, outcome) -> str:

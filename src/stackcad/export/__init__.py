@@ -39,8 +39,14 @@ def save(
     *,
     machine: Machine | str | None = None,
     material: Material | str | None = None,
+    force: bool = False,
 ) -> list[Path]:
     """Write the job's laser files, settings tables, ``job.json`` and README.txt.
+
+    The folder is one unit (stackcad.export.files.commit): its manifest ``.stackcad.json``
+    lists what stackcad wrote; a new build replaces exactly those files and removes the ones
+    it no longer writes, all at once; a folder holding files stackcad did not write is
+    refused unless ``force``.
 
     Args:
         job: the compiled job.
@@ -49,18 +55,22 @@ def save(
         name: file stem. Defaults to the job's name.
         machine: profile or profile name. Defaults to ``job.machine``.
         material: profile or profile name. Defaults to ``job.material``.
+        force: write even into a folder holding files stackcad did not write (they stay;
+            one of the same name as a new file is replaced).
 
     Returns:
-        The paths written.
+        The paths written (the manifest aside).
 
     Raises:
         ProfileError: a format the machine does not take, or a job larger than its bed.
         PlanError: an op the pens cannot express (see stackcad.job.pens).
+        OutputError: files stackcad did not write are in the folder, or it cannot be written.
     """
     machine = as_machine(machine, job.machine)
     material = as_material(material, job.material)
     stem = files.safe_name(name or job.name)
-    return files.commit(Path(directory), outputs(job, machine, material, formats, stem), stem)
+    rendered = outputs(job, machine, material, formats, stem)
+    return files.commit(Path(directory), rendered, stem, force=force, stack=job.name)
 
 
 def outputs(

@@ -1,20 +1,45 @@
-"""Output file names, and writing a folder of outputs all at once or not at all.
+"""Output file names, and the output folder as one unit: stackcad owns what it writes.
 
-Writers render into memory; :func:`commit` then writes every file into a temporary
-directory beside the target and only moves them into place once all are on disk. A
-writer that fails, or a full disk, leaves the target as it was (DESIGN.md: a failed
-build writes no files).
+Every folder stackcad writes holds a manifest, ``.stackcad.json``: the model and stack it was
+built from, every file written and its sha256. :func:`commit` writes a new build into a
+folder:
+
+- **Only stackcad's files are touched.** The folder may hold only the files of its
+  manifest, unchanged. Anything else (your own files, or a file stackcad wrote that you
+  have changed since, where the new build would replace it) is refused with an
+  :class:`~stackcad.errors.OutputError` listing them; ``force=True`` (``--force``) goes on:
+  they stay, and one of the same name as a new file is replaced.
+- **Nothing stale.** The new build replaces exactly the manifest's files and removes those
+  it does not write. A file stackcad wrote that you changed, and that the new build does
+  not write, is kept (it is yours now) and recorded as kept; so are the files the caller
+  names in ``keep`` (a measurement file that holds your results).
+- **Nothing half-written.** The whole new folder is written beside the old one
+  (``.<name>.stackcad-new``), its manifest last, then swapped in: one atomic exchange on
+  Linux (``renameat2``), else two renames. After a crash at any point the folder is the
+  complete old build or the complete new one (with two renames, for an instant between
+  them, the old build waits under ``.<name>.stackcad-old``); the next commit into the folder
+  finishes or undoes whatever a crash left. A folder that cannot be swapped (the current
+  directory or one holding it, one holding files of yours, one in a folder stackcad may not
+  write) is committed in place: the new files go into ``.stackcad-new`` inside it, manifest
+  last, and are then moved in; a crash once that manifest is written is rolled forward.
+
+Writers render into memory first (export.outputs), so a failing writer writes nothing.
 """
 
 from __future__ import annotations
 
-import glob
+import errno
+import hashlib
+import json
 import os
 import re
 import shutil
-import tempfile
+import sys
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Iterable, Mapping
+
+from ..errors import OutputError
 
 if TYPE_CHECKING:
     from ..job.pens import PenSet
@@ -22,6 +47,14 @@ if TYPE_CHECKING:
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 TABLE = "settings.csv"
 """Kind (and file suffix) of the settings table written beside every set."""
+MANIFEST = ".stackcad.json"
+"""The manifest of an output folder: what stackcad wrote there."""
+MANIFEST_FORMAT = "stackcad.output"
+_INSIDE = ".stackcad-new"
+"""Scratch folder inside a folder committed in place."""
+_REMOVE = ".remove.json"
+"""In the in-place scratch folder: the old files the new build replaces (written before its manifest)."""
+_BESIDE = re.compile(r"\.(.+)\.stackcad-(new|old)")
 
 
 def safe_name(name: str) -> str:
@@ -40,28 +73,409 @@ def set_files(name: str, pen_set: "PenSet", formats: list[str]) -> dict[str, str
     return {f"{base}.{kind}": kind for kind in [*formats, TABLE]}
 
 
-def commit(directory: Path, outputs: dict[str, bytes], name: str) -> list[Path]:
-    """Write ``outputs`` (file name -> bytes) into ``directory`` atomically, file by file.
+# -- the manifest ------------------------------------------------------------------------
 
-    Files of an earlier build of the same ``name`` (``<name>.stage*``) that this build does
-    not write are removed, so a stale set 3 cannot be run after a job shrank to two sets.
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def manifest(
+    files: Mapping[str, bytes],
+    *,
+    name: str | None = None,
+    model: str | None = None,
+    stack: str | None = None,
+    kept: Mapping[str, str] | None = None,
+) -> bytes:
+    """The manifest of a folder holding ``files`` (relative path -> bytes), as bytes.
+
+    ``kept``: files of the folder carried over as they were (path -> sha256). No dates:
+    the same build gives the same manifest.
+    """
+    doc: dict = {"format": MANIFEST_FORMAT, "version": 1, "name": name, "model": model, "stack": stack}
+    doc["files"] = {path: sha256(files[path]) for path in sorted(files)}
+    if kept:
+        doc["kept"] = dict(sorted(kept.items()))
+    return (json.dumps(doc, indent=1) + "\n").encode("utf-8")
+
+
+def nested(folder: str, outputs: Mapping[str, bytes], **info) -> dict[str, bytes]:
+    """``outputs`` moved into the subfolder ``folder``, with that subfolder's own manifest
+    (``info``: name, model, stack), for a build that writes several folders at once."""
+    out = {f"{folder}/{path}": data for path, data in outputs.items()}
+    out[f"{folder}/{MANIFEST}"] = manifest(outputs, **info)
+    return out
+
+
+def _read_manifest(path: Path) -> dict | None:
+    try:
+        doc = json.loads(path.read_bytes())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(doc, dict) or doc.get("format") != MANIFEST_FORMAT or not isinstance(doc.get("files"), dict):
+        return None
+    if not isinstance(doc.get("kept", {}), dict):
+        return None
+    return doc
+
+
+# -- what a folder holds -----------------------------------------------------------------
+
+
+@dataclass
+class Survey:
+    """What an output folder holds now, against its manifest (paths relative, with ``/``)."""
+
+    exists: bool = False
+    owned: dict[str, str] = field(default_factory=dict)
+    """stackcad's files, unchanged since it wrote them: path -> sha256."""
+    changed: list[str] = field(default_factory=list)
+    """stackcad's files changed since it wrote them, or kept by an earlier build: yours now."""
+    foreign: list[str] = field(default_factory=list)
+    """Files stackcad did not write (folders end with ``/``)."""
+
+
+def survey(directory: str | Path) -> Survey:
+    """Sort the files of ``directory`` into stackcad's own, changed since, and foreign."""
+    root = Path(directory)
+    if not root.exists() and not root.is_symlink():
+        above = next((p for p in Path(os.path.abspath(root)).parents if p.exists()), None)
+        if above is not None and not above.is_dir():
+            raise OutputError(f"cannot write {_shown(directory)}: {above} is a file, not a folder: choose a folder")
+        return Survey()
+    if not root.is_dir():
+        raise OutputError(f"cannot write {_shown(directory)}: it is a file, not a folder: choose a folder to write")
+    doc = _read_manifest(root / MANIFEST)
+    listed: dict[str, str] = dict(doc["files"]) if doc else {}
+    kept: set[str] = set(doc.get("kept", {})) if doc else set()
+    for rel in [r for r in listed if r.endswith("/" + MANIFEST)]:
+        inner = _read_manifest(root / rel)  # a subfolder rebuilt on its own speaks for itself
+        if inner is not None:
+            sub = rel[: -len(MANIFEST)]
+            listed = {k: v for k, v in listed.items() if not k.startswith(sub) or k == rel}
+            listed.update({sub + k: v for k, v in inner["files"].items()})
+            kept |= {sub + k for k in inner.get("kept", {})}
+    out = Survey(exists=True)
+    known_dirs = {"/".join(p.split("/")[:k]) for p in [*listed, *kept] for k in range(1, p.count("/") + 1)}
+    for folder, dirs, names in os.walk(root):
+        base = Path(folder).relative_to(root).as_posix()
+        prefix = "" if base == "." else base + "/"
+        if prefix and not dirs and not names and prefix[:-1] not in known_dirs:
+            out.foreign.append(prefix)
+        for n in sorted(names) + sorted(d for d in dirs if os.path.islink(os.path.join(folder, d))):
+            rel, path = prefix + n, os.path.join(folder, n)
+            if rel == MANIFEST and doc is not None:
+                continue
+            if os.path.islink(path) or not os.path.isfile(path) or (rel not in listed and rel not in kept):
+                out.foreign.append(rel + ("/" if os.path.isdir(path) else ""))
+            elif rel in kept:
+                out.changed.append(rel)
+            else:
+                digest = sha256(Path(path).read_bytes())
+                if digest == listed[rel] or rel.endswith("/" + MANIFEST):
+                    out.owned[rel] = digest
+                else:
+                    out.changed.append(rel)
+        walk = []
+        for d in sorted(dirs):
+            if os.path.islink(os.path.join(folder, d)):
+                continue
+            if prefix + d in known_dirs:
+                walk.append(d)
+            else:  # a folder stackcad never wrote into: yours, whole (not walked: it may be big)
+                out.foreign.append(prefix + d + "/")
+        dirs[:] = walk
+    out.foreign = _collapse(out.foreign, [*out.owned, *out.changed])
+    return out
+
+
+def _collapse(foreign: list[str], ours: list[str]) -> list[str]:
+    """A folder that holds nothing of stackcad's is listed once (``notes/``), not file by file."""
+    mine = {"/".join(p.split("/")[:k]) for p in ours for k in range(1, p.count("/") + 1)}
+    out: dict[str, None] = {}
+    for path in foreign:
+        parts = path.rstrip("/").split("/")
+        top = next((k for k in range(1, len(parts)) if "/".join(parts[:k]) not in mine), None)
+        out["/".join(parts[:top]) + "/" if top else path] = None
+    return list(out)
+
+
+def precheck(directory: str | Path, force: bool = False) -> Survey:
+    """Finish what a crash left, then refuse a folder holding files stackcad did not write
+    (unless ``force``): before a long compile, what ``commit`` will refuse anyway."""
+    try:
+        recover(directory)
+        found = survey(directory)
+    except OSError as e:
+        raise OutputError(f"cannot write {_shown(directory)}: {_why(e)}") from None
+    if found.foreign and not force:
+        raise _refusal(directory, found.foreign, [])
+    return found
+
+
+def _refusal(directory, foreign: list[str], changed: list[str]) -> OutputError:
+    items = [*foreign, *(f"{c} (changed since stackcad wrote it)" for c in changed)]
+    listed = ", ".join(items[:8]) + (f" and {len(items) - 8} more" if len(items) > 8 else "")
+    return OutputError(
+        f"cannot write {_shown(directory)}: it holds files stackcad did not write ({len(items)}): {listed}: "
+        f"move {'them' if len(items) > 1 else 'it'} away or choose another folder; "
+        f"--force (force=True) writes beside {'them' if len(items) > 1 else 'it'} and replaces any of the same name"
+    )
+
+
+# -- the commit ----------------------------------------------------------------------------
+
+
+def commit(
+    directory: str | Path,
+    outputs: Mapping[str, bytes],
+    name: str | None = None,
+    *,
+    force: bool = False,
+    keep: Iterable[str] = (),
+    model: str | None = None,
+    stack: str | None = None,
+) -> list[Path]:
+    """Make ``directory`` hold exactly ``outputs`` (relative path -> bytes) and its manifest.
+
+    Args:
+        directory: the output folder, created if needed.
+        outputs: every file of the new build; paths may name subfolders (``a/job.json``).
+        name: the job's file stem, for the manifest.
+        force: go on even if the folder holds files stackcad did not write.
+        keep: files of the folder to carry over as they are (never overwritten or removed).
+        model, stack: where the build came from, for the manifest.
 
     Returns:
         The paths written, in the order of ``outputs``.
+
+    Raises:
+        OutputError: files stackcad did not write are in the way (without ``force``), or
+            the system refused (the message names ``directory`` and the cause).
     """
-    directory = Path(directory)
-    directory.parent.mkdir(parents=True, exist_ok=True)
-    # Beside the target, so the final moves are renames within one file system.
-    scratch = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
+    keep = [k for k in keep if k not in outputs]
     try:
-        for file_name, data in outputs.items():
-            (scratch / file_name).write_bytes(data)
-        directory.mkdir(exist_ok=True)
-        for old in directory.glob(f"{glob.escape(name)}.stage*"):
-            if old.name not in outputs and old.is_file():
-                old.unlink()
-        for file_name in outputs:
-            os.replace(scratch / file_name, directory / file_name)
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
-    return [directory / file_name for file_name in outputs]
+        recover(directory)
+        root = Path(directory).resolve()
+        found = survey(directory)
+        blocking = [c for c in found.changed if c in outputs]
+        foreign = [f for f in found.foreign if f not in keep]
+        if (foreign or blocking) and not force:
+            raise _refusal(directory, foreign, blocking)
+        carry = sorted({*(c for c in found.changed if c not in outputs), *(k for k in keep if (root / k).is_file())})
+        kept = {rel: sha256((root / rel).read_bytes()) for rel in carry}
+        doc = manifest(outputs, name=name, model=model, stack=stack, kept=kept)
+        in_place = found.exists and (found.foreign or _holds_cwd(root) or not os.access(root.parent, os.W_OK))
+        if in_place:
+            _check_clashes(directory, root, outputs)
+            _commit_in_place(root, outputs, doc, sorted(set(found.owned) - set(outputs)))
+        else:
+            _commit_beside(root, outputs, doc, carry if found.exists else [])
+    except OSError as e:
+        raise OutputError(f"cannot write {_shown(directory)}: {_why(e)}") from None
+    return [Path(directory) / rel for rel in outputs]
+
+
+def _commit_beside(root: Path, outputs: Mapping[str, bytes], doc: bytes, carry: list[str]) -> None:
+    """The whole new folder beside ``root``, then swapped in."""
+    new, old = _beside(root, "new"), _beside(root, "old")
+    root.parent.mkdir(parents=True, exist_ok=True)
+    new.mkdir()
+    try:
+        _write_all(new, outputs)
+        for rel in carry:
+            _link_or_copy(root / rel, new / rel)
+        _write_marker(new, doc)
+        if not root.exists():
+            os.rename(new, root)
+        elif _exchange(new, root):
+            _discard(new)  # the old build, now
+        else:
+            os.rename(root, old)
+            try:
+                os.rename(new, root)
+            except Exception:
+                os.rename(old, root)
+                raise
+            _discard(old)
+    except Exception:
+        if root.exists() or not old.exists():  # else both wait for ``recover``: the rollback failed
+            _discard(new)
+        raise
+
+
+def _commit_in_place(root: Path, outputs: Mapping[str, bytes], doc: bytes, stale: list[str]) -> None:
+    """New files into ``root/.stackcad-new`` (the list of old files to remove, the manifest
+    last), then moved in (``_roll_forward``)."""
+    scratch = root / _INSIDE
+    scratch.mkdir()
+    try:
+        _write_all(scratch, outputs)
+        (scratch / _REMOVE).write_bytes(json.dumps(stale).encode("utf-8"))
+        _write_marker(scratch, doc)
+    except Exception:
+        _discard(scratch)
+        raise
+    _roll_forward(root)
+
+
+def _roll_forward(root: Path) -> None:
+    """Finish an in-place commit whose scratch folder holds its manifest (idempotent)."""
+    scratch = root / _INSIDE
+    new = _read_manifest(scratch / MANIFEST)
+    try:
+        stale = json.loads((scratch / _REMOVE).read_bytes())
+    except (OSError, ValueError):
+        stale = []
+    for rel in stale:
+        if rel not in new["files"]:
+            (root / rel).unlink(missing_ok=True)
+            _prune(root, rel)
+    for rel in new["files"]:
+        if (scratch / rel).is_file():
+            (root / rel).parent.mkdir(parents=True, exist_ok=True)
+            os.replace(scratch / rel, root / rel)
+    os.replace(scratch / MANIFEST, root / MANIFEST)
+    _discard(scratch)
+
+
+def recover(directory: str | Path) -> None:
+    """Finish or undo what a crashed commit into ``directory`` left (nothing if none did)."""
+    root = Path(directory).resolve()
+    new, old = _beside(root, "new"), _beside(root, "old")
+    if root.is_dir():
+        _discard(new)
+        _discard(old)
+        scratch = root / _INSIDE
+        if scratch.exists():
+            if _read_manifest(scratch / MANIFEST) is not None:
+                _roll_forward(root)
+            else:
+                _discard(scratch)
+        for child in list(root.iterdir()):  # a crash while writing a subfolder of this one
+            m = _BESIDE.fullmatch(child.name)
+            if m and child.is_dir():
+                recover(root / m.group(1))
+    elif not root.exists():
+        if _read_manifest(new / MANIFEST) is not None:
+            os.rename(new, root)
+            _discard(old)
+        elif old.is_dir():
+            os.rename(old, root)
+            _discard(new)
+        else:
+            _discard(new)
+
+
+# -- helpers -------------------------------------------------------------------------------
+
+
+def _check_clashes(directory, root: Path, outputs: Mapping[str, bytes]) -> None:
+    """A folder of yours where a new file goes, or a file of yours where it needs a folder."""
+    for rel in outputs:
+        parts = Path(rel).parts
+        for k in range(1, len(parts) + 1):
+            path = root.joinpath(*parts[:k])
+            if (k < len(parts) and path.exists() and not path.is_dir()) or (k == len(parts) and path.is_dir()):
+                what = "a folder" if k == len(parts) else "a file"
+                raise OutputError(
+                    f"cannot write {_shown(directory)}: {Path(*parts[:k]).as_posix()} is {what} of yours where "
+                    f"stackcad writes {rel}: move it away or choose another folder"
+                )
+
+
+def _write_all(folder: Path, outputs: Mapping[str, bytes]) -> None:
+    for rel, data in outputs.items():
+        path = folder / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(data)
+
+
+def _write_marker(folder: Path, doc: bytes) -> None:
+    """The manifest, last and whole: it marks the folder complete."""
+    tmp = folder / (MANIFEST + ".tmp")
+    tmp.write_bytes(doc)
+    os.replace(tmp, folder / MANIFEST)
+
+
+def _link_or_copy(src: Path, dst: Path) -> None:
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copy2(src, dst)
+
+
+def _beside(root: Path, which: str) -> Path:
+    return root.parent / f".{root.name}.stackcad-{which}"
+
+
+def _discard(path: Path) -> None:
+    """Remove a scratch folder, if there is one; a failure is left for the next commit."""
+    try:
+        if path.is_dir():
+            shutil.rmtree(path)
+    except Exception:
+        pass
+
+
+def _prune(root: Path, rel: str) -> None:
+    """Remove the folders ``rel`` leaves empty, up to ``root``."""
+    parent = (root / rel).parent
+    while parent != root and root in parent.parents:
+        try:
+            parent.rmdir()
+        except OSError:
+            return
+        parent = parent.parent
+
+
+def _holds_cwd(root: Path) -> bool:
+    try:
+        here = Path.cwd().resolve()
+    except OSError:
+        return False
+    return here == root or root in here.parents
+
+
+_RENAMEAT2 = []
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two folders in one atomic rename (Linux ``renameat2(RENAME_EXCHANGE)``); False
+    where the system or the file system cannot (the caller then uses two renames)."""
+    if not sys.platform.startswith("linux"):
+        return False
+    if not _RENAMEAT2:
+        import ctypes
+
+        try:
+            fn = ctypes.CDLL(None, use_errno=True).renameat2
+            fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+        except (AttributeError, OSError):
+            fn = None
+        _RENAMEAT2.append(fn)
+    fn = _RENAMEAT2[0]
+    if fn is None:
+        return False
+    import ctypes
+
+    at_fdcwd, rename_exchange = -100, 2
+    if fn(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EPERM):
+        return False
+    raise OSError(err, os.strerror(err))
+
+
+def _shown(directory: str | Path) -> str:
+    text = str(directory)
+    return text if text.endswith(("/", os.sep)) else text + "/"
+
+
+def _why(e: OSError) -> str:
+    if e.strerror:
+        return e.strerror[0].lower() + e.strerror[1:]
+    return str(e) or type(e).__name__

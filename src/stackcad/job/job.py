@@ -14,13 +14,11 @@ from typing import Any
 
 from shapely.geometry import Polygon
 
-from ..errors import StackError
+from ..errors import JobFormatError
 from ..model.sheetmap import Region, SheetMap
 from ..process.constants import Process
 from ..process.ops import Op, Stage
-
-FORMAT = "stackcad.job"
-VERSION = 1
+from .schema import FORMAT, VERSION, check_job
 
 
 @dataclass
@@ -164,29 +162,28 @@ class Job:
         return text
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Job":
-        if d.get("format") != FORMAT:
-            raise StackError(f"not a stackcad job: format is {d.get('format')!r}, expected {FORMAT!r}")
-        if int(d.get("version", 0)) > VERSION:
-            raise StackError(
-                f"job.json version {d['version']} is newer than this stackcad reads ({VERSION}): upgrade stackcad"
-            )
+    def from_dict(cls, d: dict, source: str = "job.json") -> "Job":
+        """A job from a parsed job.json document, checked first (``check_job``): a
+        JobFormatError names the key path (``ops[12].points[3]``) and what is wrong."""
+        check_job(d, source)
         wa = d["work_area"]
         regions: dict[int, list[Region]] = {}
         for r in d["regions"]:
             poly = Polygon(r["exterior"], r.get("holes", []))
             regions.setdefault(int(r["sheet"]), []).append(Region(r["label"], poly))
-        maps = [
-            SheetMap(
-                index=int(s["index"]),
-                z=float(s.get("z", 0.0)),
-                thickness=float(s["thickness"]),
-                width=float(wa["width"]),
-                height=float(wa["height"]),
-                regions=regions.get(int(s["index"]), []),
+        maps, z = [], 0.0
+        for s in d["sheets"]:
+            maps.append(
+                SheetMap(
+                    index=int(s["index"]),
+                    z=float(s.get("z", z)),
+                    thickness=float(s["thickness"]),
+                    width=float(wa["width"]),
+                    height=float(wa["height"]),
+                    regions=regions.get(int(s["index"]), []),
+                )
             )
-            for s in d["sheets"]
-        ]
+            z = maps[-1].z + maps[-1].thickness
         return cls(
             name=d.get("name", "job"),
             sheet_maps=maps,
@@ -202,11 +199,33 @@ class Job:
 
     @classmethod
     def from_json(cls, source: str | Path) -> "Job":
-        """Read a job from JSON text or from a path to a ``job.json`` file."""
+        """Read a job from JSON text or from a path to a ``job.json`` file.
+
+        Raises:
+            JobFormatError: the file cannot be read, is not JSON (a truncated file), or is
+                not a job (the message names the file, the key path and what is wrong).
+        """
         text = str(source)
+        name = "job.json"
         if not text.lstrip().startswith("{"):
-            text = Path(source).read_text(encoding="utf-8")
-        return cls.from_dict(json.loads(text))
+            name = str(source)
+            try:
+                text = Path(source).read_text(encoding="utf-8")
+            except FileNotFoundError:
+                raise JobFormatError(f"job file {name} does not exist") from None
+            except (OSError, UnicodeDecodeError) as e:
+                why = e.strerror.lower() if isinstance(e, OSError) and e.strerror else str(e)
+                raise JobFormatError(f"cannot read {name}: {why}") from None
+        try:
+            d = json.loads(text)
+        except json.JSONDecodeError as e:
+            ends = not text.rstrip().endswith("}") or e.pos >= len(text.rstrip()) - 1
+            cut = " (the file ends early: truncated?)" if ends else ""
+            raise JobFormatError(
+                f"{name}: not valid JSON at line {e.lineno}, column {e.colno}: {e.msg}{cut}: "
+                f"write it again with stackcad (job.to_json, or stackcad build -o)"
+            ) from None
+        return cls.from_dict(d, name)
 
     # -- laser files (stackcad.job.pens, stackcad.export) ----------------------------
     def pen_plan(self, machine=None, material=None) -> list:
@@ -254,3 +273,4 @@ class Job:
 
 def _ring(coords) -> list[list[float]]:
     return [[round(x, 6), round(y, 6)] for x, y in list(coords)[:-1]]
+

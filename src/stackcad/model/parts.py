@@ -3,12 +3,16 @@ the colours of an assembly's solids."""
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass
 from typing import Union
 
 from ..errors import (
     BodyError,
     PartError,
+    StackDefinitionError,
+    StackError,
 )
 
 SheetsLike = Union[int, tuple[int, int]]
@@ -17,6 +21,118 @@ SheetsLike = Union[int, tuple[int, int]]
 
 class StackWarning(UserWarning):
     """A stack the paper's process may not handle well (thin sheets, tall stacks)."""
+
+
+# -- the numbers a model gives: checked where they enter ---------------------------------
+
+MAX_SHEETS = 100
+"""Most sheets a Stack may have: the planner's time grows fast with the sheets (300 take
+over a minute), and no laser focuses through more."""
+MAX_THICKNESS = 100.0
+"""mm: thickest sheet a Stack takes (a material profile refuses any over its stack height)."""
+MAX_SIZE = 10_000.0
+"""mm: widest work area a Stack takes (no laser bed is larger; the bed check comes at save)."""
+MAX_STRENGTH = 1e9
+"""N: most a weld may be asked to hold. A spiral over a whole 600 x 300 mm bed holds 3e5 N;
+the planner refuses what an overlap cannot carry, naming the most it does, and this bound
+keeps the numbers it computes with sane."""
+
+
+def number(
+    value,
+    what: str,
+    where: str,
+    *,
+    high: float,
+    low: float = 0.0,
+    above: bool = True,
+    unit: str = "mm",
+    fix: str,
+    error: type[StackError],
+) -> float:
+    """``value`` as a float if it is a real number (not a string or a bool) in range, else
+    ``error`` in the one form every input check has: ``<where>: <what> must be <the
+    allowed range>, got <value>: <what to change>``. The range is ``low < v <= high``
+    (``above``) or ``low <= v <= high``."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    v = float(value) if ok else math.nan
+    if not (math.isfinite(v) and (v > low if above else v >= low) and v <= high):
+        raise error(f"{where}: {what} must be {allowed(low, high, above, unit)}, got {shown(value)}: {fix}")
+    return v
+
+
+def stack_numbers(sheets, thickness, size, tolerance, snap) -> tuple[list[float], float, float, float, float]:
+    """``Stack(...)``'s numbers checked (see :func:`number`): the thickness of every sheet,
+    the work area's width and height, the tolerance and the snap."""
+    where = "Stack"
+    if isinstance(thickness, (str, bytes)) or not (
+        isinstance(thickness, numbers.Real) or hasattr(thickness, "__iter__")
+    ):
+        raise StackDefinitionError(
+            f"{where}: thickness must be {allowed(0.0, MAX_THICKNESS, True, 'mm')}, or a list of them, one per "
+            f"sheet bottom first, got {shown(thickness)}: give e.g. thickness=3 or thickness=[3, 3, 2]"
+        )
+    one = isinstance(thickness, numbers.Real)
+    given = None if one else list(thickness)
+    if sheets is None:
+        sheets = 3 if one else len(given)
+    many = isinstance(sheets, numbers.Integral) and sheets > MAX_SHEETS
+    whole(sheets, "sheets", where, low=1, high=MAX_SHEETS, error=StackDefinitionError,
+          fix=f"give at most {MAX_SHEETS} sheets: split the object into stacks" if many else "give at least one sheet")
+    thicknesses = [thickness] * sheets if one else given
+    if len(thicknesses) != sheets:
+        raise StackDefinitionError(
+            f"{len(thicknesses)} thicknesses given for {sheets} sheets: give one per sheet, bottom first"
+        )
+    thicknesses = [
+        number(t, f"the thickness of sheet {i}", where, high=MAX_THICKNESS, error=StackDefinitionError,
+               fix="give every sheet a positive thickness in mm (3 for 3 mm acrylic)")
+        for i, t in enumerate(thicknesses)
+    ]
+    try:
+        if isinstance(size, (str, bytes)):
+            raise TypeError
+        width, height = size
+    except (TypeError, ValueError):
+        raise StackDefinitionError(
+            f"{where}: size must be the work area's (width, height) in mm, got {shown(size)}: give e.g. size=(200, 50)"
+        ) from None
+    width, height = (
+        number(v, f"the work area's {axis} (size)", where, high=MAX_SIZE, error=StackDefinitionError,
+               fix=f"give size=(width, height) in mm, each positive and at most {MAX_SIZE:g}")
+        for v, axis in ((width, "width"), (height, "height"))
+    )
+    tolerance = number(tolerance, "tolerance", where, low=1e-4, high=1.0, above=False, error=StackDefinitionError,
+                       fix="it is the chordal tolerance of curves, mm; leave it out for 0.01")
+    snap = number(snap, "snap", where, low=0.0, high=0.1, above=False, error=StackDefinitionError,
+                  fix="it is how far a face may sit from a sheet boundary, mm; leave it out for 0.001")
+    return thicknesses, width, height, tolerance, snap
+
+
+def whole(value, what: str, where: str, *, low: int, high: int, fix: str, error: type[StackError]) -> int:
+    """``value`` if it is a whole number (not a bool) from ``low`` to ``high``, else ``error``
+    in the form of :func:`number`."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not low <= value <= high:
+        raise error(f"{where}: {what} must be a whole number from {low} to {high}, got {shown(value)}: {fix}")
+    return int(value)
+
+
+def allowed(low: float, high: float, above: bool, unit: str) -> str:
+    """The allowed range, in words: ``a finite positive number of mm, at most 100``."""
+    noun = "force in N" if unit == "N" else f"number of {unit}"
+    if above and low == 0:
+        return f"a finite positive {noun}, at most {high:g}"
+    if above:
+        return f"a finite {noun} above {low:g} and at most {high:g}"
+    return f"a finite {noun} from {low:g} to {high:g}"
+
+
+def shown(value) -> str:
+    """A value as a message shows it: numbers with ``:g`` (``1e+12``, ``nan``), others by repr."""
+    if isinstance(value, numbers.Real) and not isinstance(value, (bool, numbers.Integral)):
+        return f"{float(value):g}"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ build123d drops labels through booleans.
 
 from __future__ import annotations
 
-import math
+import numbers
 import warnings
 from functools import cached_property
 from typing import Iterable, Sequence
@@ -34,6 +34,7 @@ from ..process.constants import DEFAULT_PROCESS, Process
 from .bodies import touching, weld_groups
 from .geometry import TOUCH, polygons
 from .parts import (
+    MAX_STRENGTH,
     Body,
     Part,
     PartRef,
@@ -43,9 +44,12 @@ from .parts import (
     as_build123d,
     colour_key,
     coloured_solids,
+    number,
     place_of,
+    shown,
     span,
     span_of,
+    stack_numbers,
 )
 from .sheetmap import SheetMap, WeldRequest
 from .slicing import build_sheet_maps, slice_part
@@ -55,15 +59,21 @@ class Stack:
     """A stack of acrylic sheets and the parts built in it.
 
     Args:
-        sheets: number of sheets. Defaults to the length of a ``thickness`` list, else 3.
-        thickness: one thickness for all sheets, or one per sheet (bottom first), in mm.
-            Defaults to 3.0.
-        size: work area (width, height) in mm; it spans (0, 0)..(width, height).
-            Defaults to (200, 50).
+        sheets: number of sheets, 1 to 100. Defaults to the length of a ``thickness``
+            list, else 3.
+        thickness: one thickness for all sheets, or one per sheet (bottom first), in mm,
+            each above 0 and at most 100. Defaults to 3.0.
+        size: work area (width, height) in mm, each above 0 and at most 10000; it spans
+            (0, 0)..(width, height). Defaults to (200, 50).
         name: used for output file names. Defaults to "stack".
-        tolerance: chordal tolerance for discretising curves, mm. Defaults to 0.01.
-        snap: how far a horizontal face may sit from a sheet boundary, mm. Defaults to 1e-3.
+        tolerance: chordal tolerance for discretising curves, mm, 0.0001 to 1. Defaults to 0.01.
+        snap: how far a horizontal face may sit from a sheet boundary, mm, 0 to 0.1.
+            Defaults to 1e-3.
         process: process constants for warnings about limits. Defaults to PROCESS.md's.
+
+    Every number is checked here, where it enters: a real number (not a string or a
+    bool), finite and in range, or a StackDefinitionError saying which, the range and what
+    to give.
     """
 
     def __init__(
@@ -77,26 +87,13 @@ class Stack:
         snap: float = 1e-3,
         process: Process = DEFAULT_PROCESS,
     ):
-        if sheets is None:
-            sheets = 3 if isinstance(thickness, (int, float)) else len(thickness)
-        if not isinstance(sheets, int) or isinstance(sheets, bool) or sheets < 1:
-            raise StackDefinitionError(f"sheets must be a whole number >= 1, got {sheets!r}: give at least one sheet")
-        if isinstance(thickness, (int, float)):
-            thicknesses = [float(thickness)] * sheets
-        else:
-            thicknesses = [float(t) for t in thickness]
-            if len(thicknesses) != sheets:
-                raise StackDefinitionError(
-                    f"{len(thicknesses)} thicknesses given for {sheets} sheets: give one per sheet, bottom first"
-                )
-        for i, t in enumerate(thicknesses):
-            if not t > 0:
-                raise StackDefinitionError(f"sheet {i} has thickness {t:g} mm: give every sheet a positive thickness")
-        width, height = (float(v) for v in size)
-        if not (width > 0 and height > 0):
-            raise StackDefinitionError(f"work area size must be positive, got {size!r}")
-        if tolerance <= 0:
-            raise StackDefinitionError(f"tolerance must be positive, got {tolerance}")
+        thicknesses, width, height, tolerance, snap = stack_numbers(sheets, thickness, size, tolerance, snap)
+        if not isinstance(name, str) or not name.strip():
+            raise StackDefinitionError(f"Stack: name must be a non-empty string, got {shown(name)}: give e.g. name='scissors'")
+        if not isinstance(process, Process):
+            raise StackDefinitionError(
+                f"Stack: process must be a stackcad.Process, got {type(process).__name__}: give e.g. Process(kerf=0.2)"
+            )
         self.name = name
         self.width, self.height = width, height
         self.tolerance = tolerance
@@ -155,9 +152,16 @@ class Stack:
         """
         import build123d as bd
 
+        if name is not None and (not isinstance(name, str) or not name):
+            raise PartError(f"stack.extrude: name must be a non-empty string, got {shown(name)}: give e.g. name='blade'")
         name = name or self._free_name()
         self._check_name(name)
         faces = list(getattr(sketch, "faces", lambda: [])())
+        if not faces and hasattr(sketch, "faces"):
+            raise SketchError(
+                f"part '{name}': stack.extrude got an empty sketch (a {type(sketch).__name__} with no faces): check "
+                f"the booleans that made it (a subtraction may have taken everything away) or draw it again"
+            )
         if not faces:
             raise SketchError(f"part '{name}': stack.extrude needs a Sketch or Face, got {type(sketch).__name__}")
         c = faces[0].center()
@@ -315,7 +319,13 @@ class Stack:
             return self._parts[ref]
         name = self._by_id.get(id(ref))
         if name is None:
-            raise BodyError(f"{type(ref).__name__} object is not a part of this stack: add it first")
+            label = getattr(ref, "label", None) or getattr(ref, "name", None)
+            called = f" '{label}'" if isinstance(label, str) and label else ""
+            theirs = " (a part of that name is on another Stack, or the shape was changed after it was added)" if called else ""
+            raise BodyError(
+                f"{type(ref).__name__}{called} is not a part of this stack{theirs}: add it first, or give the "
+                f"shape stack.extrude/stack.add returned, or the part's name"
+            )
         return self._parts[name]
 
     # -- bodies -------------------------------------------------------------------
@@ -350,8 +360,13 @@ class Stack:
                 axle weld. Defaults to False.
         """
         names = self._names(parts, "weld")
-        if strength is not None and not (isinstance(strength, (int, float)) and 0 < strength < math.inf):
-            raise BodyError(f"stack.weld: strength must be a finite positive force in N, got {strength!r}")
+        if strength is not None:
+            strength = number(
+                strength, "strength", "stack.weld", high=MAX_STRENGTH, unit="N", error=BodyError,
+                fix="give the least force (N) the joint must hold, or leave strength out",
+            )
+        if not isinstance(spiral, bool):
+            raise BodyError(f"stack.weld: spiral must be True or False, got {shown(spiral)}")
         for i, a in enumerate(names):
             for b in names[i + 1 :]:
                 pair = frozenset((a, b))
@@ -428,16 +443,19 @@ class Stack:
     def _sheet_range(self, sheets: SheetsLike, name: str, where: str = "") -> tuple[int, int]:
         at = f" at {where}" if where else ""
         n = len(self.sheets)
-        if isinstance(sheets, int) and not isinstance(sheets, bool):
-            lo = hi = sheets
+        def index(v) -> bool:
+            return isinstance(v, numbers.Integral) and not isinstance(v, bool)
+
+        pair = None if isinstance(sheets, (str, bytes)) or not hasattr(sheets, "__iter__") else list(sheets)
+        if index(sheets):
+            lo = hi = int(sheets)
+        elif pair is not None and len(pair) == 2 and all(index(v) for v in pair):
+            lo, hi = (int(v) for v in pair)
         else:
-            try:
-                lo, hi = (int(s) for s in sheets)
-            except (TypeError, ValueError):
-                raise PartError(
-                    f"part '{name}'{at}: sheets must be a sheet index or a (first, last) pair, got {sheets!r}: "
-                    f"give e.g. sheets=0 or sheets=(0, {n - 1})"
-                ) from None
+            raise PartError(
+                f"part '{name}'{at}: sheets must be a sheet index from 0 to {n - 1} or a (first, last) pair of them, "
+                f"got {shown(sheets)}: give e.g. sheets=0 or sheets=(0, {n - 1})"
+            )
         if not (0 <= lo <= hi < n):
             raise PartError(
                 f"part '{name}'{at}: sheets={sheets!r} is not in this stack, which has sheets 0..{n - 1}: "

@@ -7,11 +7,30 @@ rather than a silently ignored setting.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from ...errors import ProfileError
 
 _MISSING: Any = object()
+
+CEILING: dict[str, float] = {
+    # material profiles
+    "thickness": 100.0, "thickness_tolerance": 10.0, "kerf": 5.0,
+    "speed.s1": 10_000.0, "speed.a": 10.0, "speed.b": 10.0, "speed.weld_speeds": 10_000.0,
+    "weld.strength_kpa": 1e5, "release.offset": 10.0,
+    "heal.offset": 10.0, "heal.defocus": 100.0, "heal.speed": 10_000.0, "heal.strength_kpa": 1e5, "heal.keepout": 10.0,
+    "limits.max_stack_height": 1000.0, "limits.min_sheet_thickness": 100.0, "limits.joint_width": 10.0,
+    # machine profiles
+    "bed.width": 10_000.0, "bed.height": 10_000.0, "laser_watts": 100_000.0, "max_speed": 100_000.0,
+    "travel_speed": 100_000.0, "acceleration": 1e6, "pierce_time": 60.0, "manual_step_seconds": 3600.0,
+    # whole numbers
+    "ppi": 100_000, "pens.count": 1000, "pens.max_passes": 100, "gcode.s_max": 1_000_000,
+}
+"""The largest value of each numeric key (its dotted name): no machine or material comes
+near it, and every number stackcad computes with stays sane (a kerf of 1e12 mm, a speed of
+infinity). A key not listed takes ``DEFAULT_CEILING``."""
+DEFAULT_CEILING = 1e6
 
 
 class Table:
@@ -44,27 +63,35 @@ class Table:
         maximum: float | None = None,
         above: float | None = None,
     ) -> float:
-        """A float (TOML integers accepted) within the given bounds."""
+        """A finite float (TOML integers accepted) within the given bounds and the key's
+        ``CEILING``; the message says the allowed range."""
         value = self._get(key, default)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(key, f"must be a number, got {value!r}")
-        value = float(value)
-        if minimum is not None and value < minimum:
-            raise self.error(key, f"must be at least {minimum:g}, got {value:g}")
-        if maximum is not None and value > maximum:
-            raise self.error(key, f"must be at most {maximum:g}, got {value:g}")
-        if above is not None and not value > above:
-            raise self.error(key, f"must be above {above:g}, got {value:g}")
-        return value
+        high = min(maximum if maximum is not None else math.inf, self._ceiling(key))
+        low = minimum if minimum is not None else (None if above is not None else -high)
+        ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+        if ok:
+            ok = value <= high and (low is None or value >= low) and (above is None or value > above)
+        if not ok:
+            raise self.error(key, f"must be {self._range(low, above, high)}, got {_shown(value)}: change it in this file")
+        return float(value)
 
     def integer(self, key: str, default: int = _MISSING, *, minimum: int | None = None) -> int:
-        """An integer, at least ``minimum``."""
+        """A whole number from ``minimum`` to the key's ``CEILING``."""
         value = self._get(key, default)
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(key, f"must be an integer, got {value!r}")
-        if minimum is not None and value < minimum:
-            raise self.error(key, f"must be at least {minimum}, got {value}")
+        high = int(self._ceiling(key))
+        low = minimum if minimum is not None else -high
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise self.error(key, f"must be a whole number from {low} to {high}, got {_shown(value)}: change it in this file")
         return value
+
+    def _ceiling(self, key: str) -> float:
+        return CEILING.get(self._prefix + key, DEFAULT_CEILING)
+
+    @staticmethod
+    def _range(low: float | None, above: float | None, high: float) -> str:
+        if above is not None and (low is None or low <= above):
+            return f"a finite number above {above:g} and at most {high:g}"
+        return f"a finite number from {low:g} to {high:g}"
 
     def boolean(self, key: str, default: bool = _MISSING) -> bool:
         """``true`` or ``false``."""
@@ -87,8 +114,12 @@ class Table:
         value = self._get(key, default)
         if not isinstance(value, list) or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
             raise self.error(key, f"must be an array of numbers, got {value!r}")
-        if above is not None and any(not v > above for v in value):
-            raise self.error(key, f"values must all be above {above:g}, got {value!r}")
+        high = self._ceiling(key)
+        low = -high if above is None else above
+        if any(not (math.isfinite(v) and low < v <= high) for v in value):
+            raise self.error(
+                key, f"values must all be {self._range(None, low, high)}, got [{', '.join(map(_shown, value))}]: change it in this file"
+            )
         return tuple(float(v) for v in value)
 
     def strings(self, key: str, default: list[str] = _MISSING) -> tuple[str, ...]:
@@ -115,3 +146,8 @@ class Table:
         if unknown:
             known = ", ".join(sorted(self._used))
             raise self.error(unknown[0], f"is not a known key here (known: {known})")
+
+
+def _shown(value) -> str:
+    """A value as a message shows it: floats with ``:g`` (``nan``, ``1e+12``), others by repr."""
+    return f"{value:g}" if isinstance(value, float) else repr(value)
