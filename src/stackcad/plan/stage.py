@@ -140,12 +140,17 @@ class StagePlanner:
         return covered
 
     def conversions(self, segments: list[Segment], overlaps, uncovered: set[int]) -> set[int]:
-        """Boundary cuts that become welds: those on the edge of an unwelded overlap."""
-        out = set()
+        """Boundary cuts that become welds: those on the edge of an unwelded overlap.
+
+        Where some edge of an overlap welds for free (its other side fuses nothing that would
+        need a release), only those edges are converted: a release costs laser time and
+        trims what it passes (a rim welded on its inner edge needs no weld on its outer one).
+        """
         if not uncovered:
-            return out
+            return set()
         tree = STRtree([overlaps[j][2] for j in sorted(uncovered)])
         index = sorted(uncovered)
+        candidates: dict[int, dict[int, bool]] = {}  # overlap -> {segment: free}
         for idx, s in enumerate(segments):
             if s.kind != "cut" or s.k < max(1, self.first_new):
                 continue
@@ -154,10 +159,16 @@ class StagePlanner:
                 near, i = self.fusion_sets(s, side, weld=True), s.k - 1
                 if fusion_kind(near[i], near[i + 1]) != "wanted":
                     continue
+                other = "right" if side == "left" else "left"
+                free = lowest_unwanted_of(self.fusion_sets(s, other, weld=True), range(i, self.top)) is None
                 for j in tree.query(p, predicate="intersects"):
                     body, ii, _ = overlaps[index[int(j)]]
                     if ii == i and near[i] == {body}:
-                        out.add(idx)
+                        candidates.setdefault(index[int(j)], {})[idx] = free
+        out = set()
+        for found in candidates.values():
+            free = {idx for idx, ok in found.items() if ok}
+            out |= free or _one_edge(segments, set(found))
         return out
 
     def interior_welds(self, overlaps, uncovered: set[int]) -> list[tuple[LineString, int]]:
@@ -414,6 +425,19 @@ def fusion_kind(lower: frozenset, upper: frozenset) -> str:
     if len(lower) == 1 and lower == upper:
         return "wanted"
     return "unwanted"
+
+
+def _one_edge(segments: list[Segment], found: set[int]) -> set[int]:
+    """Of an overlap's edges (connected runs of segments) the shortest: one edge welds the
+    overlap, and each welded edge also needs its release (a rim welded on its inner edge
+    needs no weld, and no release, on its outer one)."""
+    runs: list[set[int]] = []
+    for idx in sorted(found):
+        line = segments[idx].line
+        touching = [r for r in runs if any(line.intersects(segments[j].line) for j in r)]
+        merged = {idx}.union(*touching)
+        runs = [r for r in runs if r not in touching] + [merged]
+    return min(runs, key=lambda r: (sum(segments[j].line.length for j in r), min(r)))
 
 
 def _interior(s: Segment) -> str | None:

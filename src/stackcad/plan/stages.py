@@ -61,6 +61,7 @@ def plan(
                 found = _fewer_breaks(maps, process, breaks, set(deep), reasons, requests)
                 if found is not None:
                     ops, stage_list, outcome = found
+            ops, outcome = _without_idle_releases(maps, ops, stage_list, process, outcome)
             _describe_removals(maps, stage_list, outcome, ops, process)
             return ops, stage_list, [p.message for p in outcome.warnings]
         trapped = {}
@@ -93,6 +94,42 @@ def _one_more_break(maps, process, breaks: set[int], reasons: dict, requests) ->
         if not [h for h in hints if h.sheet not in breaks | {candidate}] and simulate(maps, ops, stage_list, process).ok:
             return candidate
     return None
+
+
+def _without_idle_releases(maps, ops: list[Op], stages: list[Stage], process: Process, outcome):
+    """The plan without the releases it does not need (laser time, and a 0.2 mm trim).
+
+    The rules release a side wherever a fusion's melt may reach another label, which at a
+    path's junction ends is more than it is: a release whose side joins only surplus along
+    its parent (read a kerf off it, at every interface it releases) is dropped if the job
+    still passes without it."""
+    by_id = {op.id: op for op in ops}
+    top = {s.index: s.top for s in stages}
+    for release in [op for op in ops if op.kind == "release"]:
+        parent = by_id.get(release.parent)
+        if parent is None or not _joins_only_surplus(maps, parent, release, top[release.stage], process.kerf):
+            continue
+        trial = [op for op in ops if op is not release]
+        result = simulate(maps, trial, stages, process)
+        if result.ok:
+            ops, outcome = trial, result
+    return ops, outcome
+
+
+def _joins_only_surplus(maps, parent: Op, release: Op, top: int, d: float) -> bool:
+    line = parent.line
+    sign = 1.0 if release.side == "left" else -1.0
+    for k in range(1, 8):
+        at = line.length * k / 8
+        a, b = line.interpolate(max(at - 1e-3, 0.0)), line.interpolate(min(at + 1e-3, line.length))
+        tx, ty = b.x - a.x, b.y - a.y
+        norm = (tx * tx + ty * ty) ** 0.5 or 1.0
+        m = line.interpolate(at)
+        x, y = m.x - sign * d * ty / norm, m.y + sign * d * tx / norm
+        labels = [maps[i].label_at(x, y) for i in range(release.sheet - 1, top + 1)]
+        if any(isinstance(label, str) for label in labels):
+            return False
+    return True
 
 
 FEWER_TRIES = 24
