@@ -79,7 +79,9 @@ class Bed:
         cut = self.op("cut", low, shaft)  # welds the shaft together all the way up
         self.release(cut, "right", TOP)  # ...and the frame of sheet 4 under the cap
         self.op("cut", TOP, cap)
-        self.op("heal", TOP, shaft, "right")  # the shaft's cut went through the cap
+        # the shaft's cut went through the cap; the release outside it took that side's sliver,
+        # so the heal bends the one inside (left of the counter-clockwise path)
+        self.op("heal", TOP, shaft, "left")
 
     def sheet_maps(self) -> list[SheetMap]:
         maps = []
