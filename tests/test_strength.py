@@ -82,3 +82,18 @@ def test_verify_fails_when_the_ops_no_longer_give_the_strength():
     weaker = dataclasses.replace(job, ops=[op for op in job.ops if op is not spiral])
     (weak,) = [p for p in weaker.verify().errors if p.kind == "weak weld"]
     assert "between 'plate' and 'boss' (sheets 0-1)" in weak.message and "not the 100 N asked" in weak.message
+
+
+def test_the_report_lists_healed_length_left_on_visible_faces():
+    """A heal in the top sheet shows on the finished face; the horse's flank ring weld is
+    healed along about 263 mm of its top sheet."""
+    import runpy
+    from pathlib import Path
+
+    from stackcad.job.report import visible_heals
+
+    job = runpy.run_path(str(Path(__file__).parents[1] / "examples" / "horse.py"))["stack"].compile()
+    top = len(job.sheet_maps) - 1
+    heals = sum(op.length for op in job.ops if op.kind == "heal" and op.sheet == top)
+    assert visible_heals(job) == {top: pytest.approx(heals)}
+    assert f"sheet {top}: {heals:.0f} mm" in job.report()

@@ -56,6 +56,24 @@ def joints(job) -> list[Joint]:
     return [Joint(b, k, s, length) for (b, k, s), length in sorted(acc.items())]
 
 
+def visible_heals(job) -> dict[int, float]:
+    """Per sheet, the mm of heal path that no body of the sheet above covers: a healed line
+    shows there on the finished object's face."""
+    from shapely.ops import unary_union
+
+    out: dict[int, float] = {}
+    for op in job.ops:
+        if op.kind != "heal":
+            continue
+        above = job.sheet_maps[op.sheet + 1] if op.sheet + 1 < len(job.sheet_maps) else None
+        cover = unary_union([r.polygon for r in above.regions if r.label is not None]) if above else None
+        line = op.line
+        shown = line.length - (line.intersection(cover).length if cover is not None and not cover.is_empty else 0.0)
+        if shown > 1e-6:
+            out[op.sheet] = out.get(op.sheet, 0.0) + shown
+    return out
+
+
 def weld_length_in(job, region, interface: int) -> float:
     """mm of path that welds ``interface`` inside ``region`` (a shapely polygon): what a
     ``stack.weld(..., strength=)`` request gets."""
@@ -128,6 +146,12 @@ def report(job, outcome=None) -> str:
         for j in js:
             flag = "  <- weak" if j.strength_n(p) < MIN_JOINT_N else ""
             lines.append(f"  {j.describe(p)}{flag}")
+    scars = visible_heals(job)
+    if scars:
+        lines.append(
+            "healed lines left on visible faces (a heal leaves a faint line where no sheet covers it): "
+            + ", ".join(f"sheet {sheet}: {mm:.0f} mm" for sheet, mm in sorted(scars.items()))
+        )
     asked = job.extras.get("weld_requests", [])
     if asked:
         lines.append("welds asked for (stack.weld(..., strength=)):")
