@@ -17,7 +17,6 @@ from pathlib import Path
 
 from ..errors import ModelFileError, StackError
 
-
 DRAWINGS = {".svg": "import_svg", ".dxf": "import_dxf", ".step": "import_step", ".stp": "import_step"}
 """Drawing suffixes and the importer that reads each."""
 

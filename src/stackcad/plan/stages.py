@@ -13,6 +13,7 @@ from ..process.ops import Op, Stage, fill_stage, operator_steps
 from ..simulate import simulate
 from ..simulate.outcome import piece_dict, sheets_text
 from .arrangement import MIN_WELD_AREA
+from .paths import side_points
 from .stage import Hint, StagePlanner
 
 
@@ -117,17 +118,9 @@ def _without_idle_releases(maps, ops: list[Op], stages: list[Stage], process: Pr
 
 
 def _joins_only_surplus(maps, parent: Op, release: Op, top: int, d: float) -> bool:
-    line = parent.line
-    sign = 1.0 if release.side == "left" else -1.0
-    for k in range(1, 8):
-        at = line.length * k / 8
-        a, b = line.interpolate(max(at - 1e-3, 0.0)), line.interpolate(min(at + 1e-3, line.length))
-        tx, ty = b.x - a.x, b.y - a.y
-        norm = (tx * tx + ty * ty) ** 0.5 or 1.0
-        m = line.interpolate(at)
-        x, y = m.x - sign * d * ty / norm, m.y + sign * d * tx / norm
-        labels = [maps[i].label_at(x, y) for i in range(release.sheet - 1, top + 1)]
-        if any(isinstance(label, str) for label in labels):
+    left, right = side_points(parent.line, d, stations=7)
+    for p in left if release.side == "left" else right:
+        if any(isinstance(maps[i].label_at(p.x, p.y), str) for i in range(release.sheet - 1, top + 1)):
             return False
     return True
 

@@ -280,7 +280,7 @@ def piece_text(piece: dict) -> str:
     it forces a stage break where it does."""
     what = "the surplus" if not piece.get("bodies") else " + ".join(f"body '{b}'" for b in piece["bodies"])
     x, y = piece["point"]
-    text = f"{what} in {_sheets(piece['sheets'])} at ({x:.1f}, {y:.1f}) ({piece['area']:.0f} mm^2)"
+    text = f"{what} in {sheets_text(piece['sheets'])} at ({x:.1f}, {y:.1f}) ({piece['area']:.0f} mm^2)"
     if piece.get("forces_break"):
         text += ": " + (piece.get("why") or "it would be trapped") + "; it must come out at this break"
     return text
@@ -290,7 +290,7 @@ def lay_text(steps: Sequence[dict]) -> str:
     """Laying consecutive sheets, as one sentence."""
     sheets = [s["sheet"] for s in steps]
     thick = sorted({s["thickness"] for s in steps})
-    what = _sheets(sheets)
+    what = sheets_text(sheets)
     if len(thick) == 1:
         size = _mm(thick[0]) + (" each" if len(sheets) > 1 else "")
     else:
@@ -301,7 +301,8 @@ def lay_text(steps: Sequence[dict]) -> str:
     return f"Lay {what} ({size}) on top{order} aligned with the sheets below."
 
 
-def _sheets(sheets: Sequence[int]) -> str:
+def sheets_text(sheets: Sequence[int]) -> str:
+    """"sheet 2", "sheets 0-3", "sheets 0, 2"."""
     sheets = sorted(sheets)
     if len(sheets) == 1:
         return f"sheet {sheets[0]}"

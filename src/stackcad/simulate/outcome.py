@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from shapely.geometry import Polygon
 
 from ..errors import fmt_point
+from ..process.ops import sheets_text
 
 SPLIT_BODY = "split body"
 
@@ -206,10 +207,3 @@ def names(labels, most: int = 3) -> str:
     return ", ".join(words[:-1]) + " and " + words[-1] if len(words) > 1 else "".join(words)
 
 
-def sheets_text(sheets) -> str:
-    sheets = sorted(sheets)
-    if len(sheets) == 1:
-        return f"sheet {sheets[0]}"
-    if sheets == list(range(sheets[0], sheets[-1] + 1)):
-        return f"sheets {sheets[0]}-{sheets[-1]}"
-    return "sheets " + ", ".join(map(str, sheets))
