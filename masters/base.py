@@ -217,20 +217,13 @@ def point(at: PointLike, master: str) -> Point:
 def span(stack: Stack, sheets: SheetsLike, param: str, master: str) -> tuple[int, int]:
     """``sheets`` as (first, last); PlacementError unless both exist in ``stack``."""
     n = len(stack.sheets)
-
-    def index(v) -> bool:
-        return isinstance(v, numbers.Integral) and not isinstance(v, bool)
-
-    pair = None if isinstance(sheets, (str, bytes)) or not hasattr(sheets, "__iter__") else list(sheets)
-    if index(sheets):
-        lo = hi = int(sheets)
-    elif pair is not None and len(pair) == 2 and all(index(v) for v in pair):
-        lo, hi = (int(v) for v in pair)
-    else:
+    parsed = Stack.sheet_span(sheets)
+    if parsed is None:
         raise ParameterError(
             f"{master}: {param} must be a sheet index from 0 to {n - 1} or a (first, last) pair of them, "
             f"got {_shown(sheets)}: give e.g. {param}=1"
         )
+    lo, hi = parsed
     if not (0 <= lo <= hi < n):
         raise PlacementError(
             f"{master}: {param}={sheets!r} is not in this stack, which has sheets 0..{n - 1}: "

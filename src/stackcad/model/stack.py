@@ -440,22 +440,31 @@ class Stack:
         self.__dict__.pop("bodies", None)
         self.__dict__.pop("_sheet_maps", None)
 
-    def _sheet_range(self, sheets: SheetsLike, name: str, where: str = "") -> tuple[int, int]:
-        at = f" at {where}" if where else ""
-        n = len(self.sheets)
+    @staticmethod
+    def sheet_span(sheets) -> tuple[int, int] | None:
+        """``sheets`` as (first, last) if it is a sheet index or a pair of them (whole numbers,
+        not bools), else None; whether the sheets exist is the caller's to check."""
+
         def index(v) -> bool:
             return isinstance(v, numbers.Integral) and not isinstance(v, bool)
 
-        pair = None if isinstance(sheets, (str, bytes)) or not hasattr(sheets, "__iter__") else list(sheets)
         if index(sheets):
-            lo = hi = int(sheets)
-        elif pair is not None and len(pair) == 2 and all(index(v) for v in pair):
-            lo, hi = (int(v) for v in pair)
-        else:
+            return int(sheets), int(sheets)
+        pair = None if isinstance(sheets, (str, bytes)) or not hasattr(sheets, "__iter__") else list(sheets)
+        if pair is not None and len(pair) == 2 and all(index(v) for v in pair):
+            return int(pair[0]), int(pair[1])
+        return None
+
+    def _sheet_range(self, sheets: SheetsLike, name: str, where: str = "") -> tuple[int, int]:
+        at = f" at {where}" if where else ""
+        n = len(self.sheets)
+        span = self.sheet_span(sheets)
+        if span is None:
             raise PartError(
                 f"part '{name}'{at}: sheets must be a sheet index from 0 to {n - 1} or a (first, last) pair of them, "
                 f"got {shown(sheets)}: give e.g. sheets=0 or sheets=(0, {n - 1})"
             )
+        lo, hi = span
         if not (0 <= lo <= hi < n):
             raise PartError(
                 f"part '{name}'{at}: sheets={sheets!r} is not in this stack, which has sheets 0..{n - 1}: "

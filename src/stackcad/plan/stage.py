@@ -377,8 +377,8 @@ class StagePlanner:
     def _check_keepout(self, piece: LineString, side: str, parent: Op) -> None:
         """No heal comes nearer than ``heal_keepout`` to another body in its sheet: the
         defocused pass could weld a loose part there to the healed one."""
-        healed = {self.arrangement.label(self.top, p) for p in side_points(piece, self.process.heal_offset / 2)[0]}
-        healed |= {self.arrangement.label(self.top, p) for p in side_points(piece, self.process.heal_offset / 2)[1]}
+        left, right = side_points(piece, self.process.heal_offset / 2)
+        healed = {self.arrangement.label(self.top, p) for p in left + right}
         keep = self.process.heal_keepout
         for region in self.maps[self.top].regions:
             if region.label is None or region.label in healed:
