@@ -102,7 +102,7 @@ def test_order_keeps_the_process(job):
     before, after = pens(job), pens(ordered)
     assert [label for label, _ in before] == [label for label, _ in after]
     for (label, old), (_, new) in zip(before, after):
-        assert linework(old).symmetric_difference(linework(new)).length < 1e-4, label
+        assert shapely.symmetric_difference(linework(old), linework(new), grid_size=1e-6).length < 1e-4, label
     # nothing is cut twice by one pen, unless both copies are needed (heal cuts are offsets
     # of the heal gaps, which are checked: offsets of two gaps may touch at a mitred corner)
     kept = {frozenset((m.op, m.kept)) for m in result.doubled}
