@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 import runpy
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -15,6 +17,37 @@ CASES = Path(__file__).resolve().parent / "cases"
 def run_model(path: Path | str) -> dict:
     """Run a model script the way the CLI does (``__name__`` is not ``"__main__"``); its namespace."""
     return runpy.run_path(str(path), run_name="__stackcad__")
+
+
+@dataclass
+class Built:
+    """A model stack and its job, compiled once per test process: read them, never change them."""
+
+    stack: object
+    job: object
+    placed: object = None  # a master example's placed master (its parts by role)
+
+    @functools.cached_property
+    def outcome(self):
+        return self.job.verify()
+
+
+@functools.cache
+def example(name: str) -> Built:
+    """examples/<name>.py, run and compiled once per test process (shared by every test file).
+
+    A test that changes the stack or the job makes its own (``run_model``, ``scissors_ns``)."""
+    stack = run_model(EXAMPLES / f"{name}.py")["stack"]
+    return Built(stack, stack.compile())
+
+
+@functools.cache
+def master_example(name: str) -> Built:
+    """The masters' example ``name`` (``stackcad.masters.examples``), compiled once per test process."""
+    from stackcad.masters.examples import EXAMPLES as MASTER_EXAMPLES
+
+    stack, placed = MASTER_EXAMPLES[name]()
+    return Built(stack, stack.compile(), placed)
 
 
 @pytest.fixture

@@ -128,11 +128,11 @@ def test_every_dash_is_needed():
 
 def test_the_scissors_top_blade_keeps_its_size_when_the_bottom_blade_is_cut_first():
     """Shared outlines: one stage trims the upper blade (a warning); the warning's advice works."""
-    import runpy
-    from pathlib import Path
 
-    stack = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "scissors.py"))["stack"]
-    (warned,) = {p.bodies for p in _undersize(stack.compile().verify())}
+    from conftest import example
+
+    stack = example("scissors").stack
+    (warned,) = {p.bodies for p in _undersize(example("scissors").outcome)}
     assert warned == ("top_blade",)
     outcome = stack.compile(stages=[[0], [1, 2]]).verify()
     assert outcome.ok and not _undersize(outcome)

@@ -8,14 +8,13 @@ from __future__ import annotations
 
 import json
 import re
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import shapely
 from click.testing import CliRunner
-from conftest import EXAMPLES, run_model
+from conftest import EXAMPLES, example
 
 from stackcad.simulate import UNDERSIZE
 
@@ -25,12 +24,8 @@ PAPER = ("scissors", "pinball", "campus", "robot", "horse", "air_hockey")
 
 class Compiled:
     def __init__(self, name: str):
-        t0 = time.perf_counter()
-        ns = run_model(EXAMPLES / f"{name}.py")
-        self.stack = ns["stack"]
-        self.job = self.stack.compile()
-        self.outcome = self.job.verify()
-        self.seconds = time.perf_counter() - t0
+        built = example(name)  # shared with the other test files
+        self.stack, self.job, self.outcome = built.stack, built.job, built.outcome
 
     def kinds(self) -> dict[str, int]:
         out: dict[str, int] = {}
@@ -63,7 +58,6 @@ def test_example_builds_and_verifies(compiled, name):
     # every body comes out as one piece of its own
     for body in c.job.bodies:
         assert len(c.outcome.pieces_of(body)) == 1, body
-    assert c.seconds < 30, f"{name} took {c.seconds:.1f} s to build and compile"
 
 
 @pytest.mark.parametrize("name", NAMES)

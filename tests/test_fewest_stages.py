@@ -4,7 +4,6 @@ that verifies has fewer stages than the one "auto" chose (every break set is tri
 from __future__ import annotations
 
 import random
-from pathlib import Path
 from itertools import combinations
 
 import pytest
@@ -96,10 +95,10 @@ def test_a_trapped_piece_asks_for_a_break_under_the_sheet_that_covers_it():
 
 def test_fastest_stages_is_the_quickest_plan_tried_and_says_what_each_costs():
     """stages="fastest": from the fewest breaks, one break at a time while the job gets faster."""
-    import runpy
 
-    stack = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "scissors.py"))["stack"]
-    auto = stack.compile()
+    from conftest import example
+
+    stack, auto = example("scissors").stack, example("scissors").job
     fast = stack.compile(stages="fastest")
     assert fast.verify().ok
     options = fast.extras["stage_options"]

@@ -8,10 +8,10 @@ design runs every circle the other way round, so a fixed "left" lands on the oth
 from __future__ import annotations
 
 import dataclasses
-import runpy
 from pathlib import Path
 
 import pytest
+from conftest import example
 from shapely import affinity
 
 from stackcad.job import Job
@@ -22,13 +22,9 @@ from stackcad.simulate import simulate
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def _job(name: str) -> Job:
-    return runpy.run_path(str(EXAMPLES / f"{name}.py"))["stack"].compile()
-
-
 @pytest.fixture(scope="module")
 def jobs() -> dict[str, Job]:
-    return {name: _job(name) for name in ("scissors", "pinball", "robot", "horse")}
+    return {name: example(name).job for name in ("scissors", "pinball", "robot", "horse")}
 
 
 def _flip(op):

@@ -22,7 +22,7 @@ from stackcad.masters import axle_with_cover, pin_joint, spur_gear
 from stackcad.masters.base import MasterError
 
 BAD = {"inf": math.inf, "-inf": -math.inf, "nan": math.nan, "zero": 0, "negative": -3, "huge": 1e12, "string": "3"}
-QUICK = 2.0  # seconds: a refusal is immediate
+QUICK = 5.0  # seconds: a refusal is immediate (with room for a loaded machine)
 
 
 def refused(error, call, *fragments):

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-from conftest import EXAMPLES, run_model
+from conftest import EXAMPLES, example
 from test_export_jobs import demo_job, many_settings_job, two_stage_job
 
 from stackcad.errors import JobFormatError, StackError
@@ -29,7 +29,7 @@ def schema_accepts(d) -> bool:
 
 @pytest.fixture(scope="module")
 def scissors_doc(tmp_path_factory) -> dict:
-    job = run_model(EXAMPLES / "scissors.py")["stack"].compile()
+    job = example("scissors").job
     folder = tmp_path_factory.mktemp("scissors")
     job.save(folder)
     return json.loads((folder / "job.json").read_text())
@@ -42,7 +42,7 @@ def test_the_schema_is_a_schema():
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(p.stem for p in EXAMPLES.glob("*.py")))
 def test_every_example_job_validates_and_reads_back(tmp_path, name):
-    job = run_model(EXAMPLES / f"{name}.py")["stack"].compile()
+    job = example(name).job
     job.save(tmp_path)
     doc = json.loads((tmp_path / "job.json").read_text())
     errors = [f"{'/'.join(map(str, e.path))}: {e.message}" for e in VALIDATOR.iter_errors(doc)]

@@ -13,11 +13,11 @@ import io
 import json
 import os
 import re
-import runpy
 from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
+from conftest import example
 from browser import chromium, missing, screenshot
 from shapely.geometry import Point, Polygon
 from test_operator_steps import drawer_box
@@ -34,7 +34,7 @@ NAMES = ["horse", "box"]
 
 @pytest.fixture(scope="module")
 def jobs() -> dict[str, Job]:
-    return {"horse": runpy.run_path(str(ROOT / "examples" / "horse.py"))["stack"].compile(),
+    return {"horse": example("horse").job,
             "box": drawer_box().compile()}
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from conftest import master_example
 from shapely.geometry import Point, Polygon
 from stackcad.masters import catalogue
 from stackcad.masters.base import footprint
@@ -30,23 +31,15 @@ DESIGN = {
 }
 
 
-class Compiled:
-    """Build and compile each example once, on first use."""
-
-    def __init__(self):
-        self._done = {}
-
-    def __call__(self, name):
-        if name not in self._done:
-            stack, placed = EXAMPLES[name]()
-            job = stack.compile()
-            self._done[name] = (stack, placed, job, job.verify())
-        return self._done[name]
-
-
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def compiled():
-    return Compiled()
+    """``compiled(name)``: a master example's stack, placed master, job and outcome (shared, read only)."""
+
+    def get(name):
+        built = master_example(name)
+        return built.stack, built.placed, built.job, built.outcome
+
+    return get
 
 
 def test_every_master_has_an_example_and_a_design():

@@ -7,21 +7,27 @@ was not needed (laser time wasted). The one kind allowed to survive, with its re
 - flipping a heal whose path runs inside one body of its sheet, a heal offset clear of
   the body's edges and of every release (an interior weld's heal, say): the sliver is
   intact on both sides, so either side bridges the gap.
+
+The sweep mutates every heal, and of every other class of op (kind, stage, sheet, side,
+open or closed, the parent's kind and sheet) the first and the last: ops of one class are
+planned by one rule (the air hockey's 68 hole cuts and their releases), so the rest of the
+class adds time, not cases. ``STACKCAD_FULL_SWEEP=1`` mutates every op.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import runpy
-from pathlib import Path
+import os
 
 import pytest
+from conftest import example, master_example
 from shapely.geometry import LineString
 
 from stackcad.masters.examples import EXAMPLES as MASTER_EXAMPLES
 from stackcad.simulate import simulate
 
-ROOT = Path(__file__).resolve().parents[1]
+FULL = os.environ.get("STACKCAD_FULL_SWEEP") == "1"
+
 EXAMPLES = ["scissors", "pinball", "campus", "robot", "horse", "air_hockey"]
 
 
@@ -36,9 +42,27 @@ def _intact_both_sides(job, heal) -> bool:
     return inside and not any(line.intersects(reach) for line in releases)
 
 
+def _class(job, op) -> tuple:
+    parent = job.op(op.parent) if op.parent is not None else None
+    return op.kind, op.stage, op.sheet, op.side, op.closed, parent and (parent.kind, parent.sheet)
+
+
+def swept(job) -> list:
+    """The ops the sweep mutates: every heal, and the first and last op of every other class."""
+    if FULL:
+        return list(job.ops)
+    classes: dict[tuple, list] = {}
+    for op in job.ops:
+        classes.setdefault(_class(job, op), []).append(op)
+    keep = set()
+    for ops in classes.values():
+        keep.update(op.id for op in (ops if ops[0].kind == "heal" else (ops[0], ops[-1])))
+    return [op for op in job.ops if op.id in keep]
+
+
 def mutants(job):
     """(what, why it may survive or None, ops) for each single-op mutation of ``job``."""
-    for op in job.ops:
+    for op in swept(job):
         yield f"delete {op.kind} {op.id}", None, [o for o in job.ops if o.id != op.id]
         if op.kind in ("release", "heal"):
             harmless = op.kind == "heal" and _intact_both_sides(job, op)
@@ -57,22 +81,31 @@ def surviving(job) -> list[str]:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_every_op_of_the_examples_is_needed(name):
-    job = runpy.run_path(str(ROOT / "examples" / f"{name}.py"))["stack"].compile()
-    assert job.verify().ok
+    job = example(name).job
+    assert example(name).outcome.ok
     assert surviving(job) == [], f"{name}: these mutants still verify"
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(MASTER_EXAMPLES))
 def test_every_op_of_the_master_examples_is_needed(name):
-    job = MASTER_EXAMPLES[name]()[0].compile()
-    assert job.verify().ok
+    job = master_example(name).job
+    assert master_example(name).outcome.ok
     assert surviving(job) == [], f"{name}: these mutants still verify"
 
 
 def test_a_mutant_that_still_verifies_is_found():
     """The check itself can fail: a doubled op (a copy of a release) is not needed."""
-    job = runpy.run_path(str(ROOT / "examples" / "scissors.py"))["stack"].compile()
+    job = example("scissors").job
     release = next(op for op in job.ops if op.kind == "release")
     doubled = dataclasses.replace(job, ops=job.ops + [dataclasses.replace(release, id=999)])
     assert "delete release 999" in surviving(doubled)
+
+
+def test_the_sweep_keeps_every_heal_and_a_first_and_last_of_every_class():
+    job = example("air_hockey").job
+    kept = swept(job)
+    classes = {_class(job, op) for op in job.ops}
+    assert {_class(job, op) for op in kept} == classes
+    assert [op for op in job.ops if op.kind == "heal"] == [op for op in kept if op.kind == "heal"]
+    assert len(kept) <= 2 * len(classes) + sum(op.kind == "heal" for op in job.ops) < len(job.ops)

@@ -18,11 +18,11 @@ import csv
 import dataclasses
 import json
 import re
-import runpy
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from conftest import example
 from build123d import Pos, Rectangle
 from shapely.geometry import Point
 from stackcad.masters.examples import EXAMPLES
@@ -50,7 +50,7 @@ def drawer_box() -> Stack:
 
 @pytest.fixture(scope="module")
 def horse() -> Job:
-    return runpy.run_path(str(ROOT / "examples" / "horse.py"))["stack"].compile()
+    return example("horse").job
 
 
 @pytest.fixture(scope="module")

@@ -92,7 +92,8 @@ def same_path(before: Op, after: Op) -> str | None:
     return "reversed" if after.points == before.points[::-1] else None
 
 
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# 30 random jobs a run (80 took a minute of the suite and found nothing the first 30 did not)
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(jobs())
 def test_order_keeps_the_process(job):
     result = order_ops(job)

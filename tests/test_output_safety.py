@@ -47,6 +47,26 @@ def verify(*args):
     return CliRunner().invoke(main, ["verify", *map(str, args)])
 
 
+@pytest.fixture(autouse=True)
+def rendered_once(monkeypatch):
+    """The hand-made jobs (``demo_job``, ``many_settings_job``) are the same at every call, so
+    their files are rendered once: the tests here exercise the commit, which saves them dozens
+    of times. Every other job renders as usual."""
+    from stackcad import export
+
+    real, cache = export.outputs, {}
+
+    def outputs(job, machine, material, formats, name, *rest, **kw):
+        if job.name not in ("demo", "many") or rest or kw:
+            return real(job, machine, material, formats, name, *rest, **kw)
+        key = (job.name, machine.name, material.name, tuple(formats or ()), name)
+        if key not in cache:
+            cache[key] = real(job, machine, material, formats, name)
+        return dict(cache[key])
+
+    monkeypatch.setattr(export, "outputs", outputs)
+
+
 @pytest.fixture
 def two_stacks(tmp_path) -> Path:
     path = tmp_path / "model.py"

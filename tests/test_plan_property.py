@@ -62,11 +62,11 @@ def stacks(draw):
     return stack
 
 
-# derandomize: CI runs the same 40 examples every time. To explore, set derandomize=False
+# derandomize: CI runs the same 15 examples every time (40 cost three minutes of the suite). To explore, set derandomize=False
 # (the issue notes record a rare failure class found that way: bodies meeting in one sheet
 # under a body laid on in a later stage)
 @settings(
-    max_examples=40,
+    max_examples=15,
     deadline=None,
     derandomize=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],

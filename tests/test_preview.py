@@ -17,9 +17,9 @@ from stackcad.process.ops import KINDS
 
 @pytest.fixture(scope="module")
 def scissors_job():
-    from conftest import EXAMPLES, run_model
+    from conftest import example
 
-    return run_model(EXAMPLES / "scissors.py")["stack"].compile()
+    return example("scissors").job
 
 
 @pytest.fixture(scope="module")

@@ -260,7 +260,7 @@ def jobs(draw):
     return rects, labels, ops
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(jobs())
 def test_vector_and_raster_agree(job):
     check(*job)

@@ -87,12 +87,12 @@ def test_verify_fails_when_the_ops_no_longer_give_the_strength():
 def test_the_report_lists_healed_length_left_on_visible_faces():
     """A heal in the top sheet shows on the finished face; the horse's flank ring weld is
     healed along about 263 mm of its top sheet."""
-    import runpy
-    from pathlib import Path
 
     from stackcad.job.report import visible_heals
 
-    job = runpy.run_path(str(Path(__file__).parents[1] / "examples" / "horse.py"))["stack"].compile()
+    from conftest import example
+
+    job = example("horse").job
     top = len(job.sheet_maps) - 1
     heals = sum(op.length for op in job.ops if op.kind == "heal" and op.sheet == top)
     assert visible_heals(job) == {top: pytest.approx(heals)}
