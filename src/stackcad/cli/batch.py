@@ -100,6 +100,7 @@ def _options(ctx: click.Context) -> list[str]:
     thickness = (ctx.obj or {}).get("thickness")
     out += ["--thickness", repr(thickness)] if thickness is not None else []
     out += ["--force"] if p.get("force") else []
+    out += ["--no-wait"] if p.get("no_wait") else []
     return out
 
 

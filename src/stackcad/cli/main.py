@@ -176,11 +176,15 @@ def _machines(machine: str | None) -> list[str | None]:
     help="Write the files even if the job does not verify (exit 1 still), or into a folder holding files stackcad did not write.",
 )
 @click.option(
+    "--no-wait", is_flag=True,
+    help="Fail at once, naming its pid, if another build is writing the -o folder (default: wait for it).",
+)
+@click.option(
     "-j", "--jobs", "workers", type=click.IntRange(min=1), default=None,
     help="With several models: how many to build at once (default: one per CPU).",
 )
 @click.pass_context
-def build(ctx, models, stack_name, material, machine, stages, output, formats, preview, force, workers, quiet):
+def build(ctx, models, stack_name, material, machine, stages, output, formats, preview, force, no_wait, workers, quiet):
     """Compile MODEL (a .py file defining Stacks, or a drawing: .svg, .dxf, .step), print the report, write files with -o.
 
     MODEL may also be a job file (job.json): it is verified and exported again.
@@ -202,10 +206,10 @@ def build(ctx, models, stack_name, material, machine, stages, output, formats, p
         sys.exit(build_many(ctx, models, output, preview, workers, quiet, run=run_build))
     model = models[0]
     with shown(model.name, quiet):
-        _build(model, stack_name, material, machine, stages, output, formats, preview, force)
+        _build(model, stack_name, material, machine, stages, output, formats, preview, force, no_wait)
 
 
-def _build(model, stack_name, material, machine, stages, output, formats, preview, force):
+def _build(model, stack_name, material, machine, stages, output, formats, preview, force, no_wait=False):
     """``build`` of one model (exits with its status)."""
     from .. import export
     from ..machine.profiles import as_machine, as_material
@@ -222,7 +226,9 @@ def _build(model, stack_name, material, machine, stages, output, formats, previe
             choices = ", ".join([*export.WRITERS, "all"])
             raise click.BadParameter(f"unknown format {fmt!r}: choose from {choices}", param_hint="--format")
     machines = _machines(machine)
-    if output is not None:
+    if output is not None:  # one build at a time into a folder: held until this command ends
+        say = lambda message: click.echo(f"stackcad: {message}", err=True)  # noqa: E731
+        click.get_current_context().with_resource(export.files.locked(output, wait=not no_wait, say=say))
         export.files.precheck(output, force)  # a folder that will be refused, before the compile
     with step("running the model"):
         loaded = _load(model, stack_name)

@@ -34,12 +34,15 @@ import json
 import os
 import re
 import shutil
+import stat
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterable, Mapping
 
 from ..errors import OutputError
+from .folderlock import is_lock, locked
+from .folderlock import shown as _shown
 
 if TYPE_CHECKING:
     from ..job.pens import PenSet
@@ -52,8 +55,6 @@ MANIFEST = ".stackcad.json"
 MANIFEST_FORMAT = "stackcad.output"
 _INSIDE = ".stackcad-new"
 """Scratch folder inside a folder committed in place."""
-_REMOVE = ".remove.json"
-"""In the in-place scratch folder: the old files the new build replaces (written before its manifest)."""
 _BESIDE = re.compile(r"\.(.+)\.stackcad-(new|old)")
 
 
@@ -165,7 +166,7 @@ def survey(directory: str | Path) -> Survey:
             out.foreign.append(prefix)
         for n in sorted(names) + sorted(d for d in dirs if os.path.islink(os.path.join(folder, d))):
             rel, path = prefix + n, os.path.join(folder, n)
-            if rel == MANIFEST and doc is not None:
+            if (rel == MANIFEST and doc is not None) or (is_lock(n) and not os.path.islink(path)):
                 continue
             if os.path.islink(path) or not os.path.isfile(path) or (rel not in listed and rel not in kept):
                 out.foreign.append(rel + ("/" if os.path.isdir(path) else ""))
@@ -205,8 +206,10 @@ def precheck(directory: str | Path, force: bool = False) -> Survey:
     """Finish what a crash left, then refuse a folder holding files stackcad did not write
     (unless ``force``): before a long compile, what ``commit`` will refuse anyway."""
     try:
-        recover(directory)
-        found = survey(directory)
+        with locked(directory):
+            recover(directory)
+            found = survey(directory)
+            _check_writable(directory)
     except OSError as e:
         raise OutputError(f"cannot write {_shown(directory)}: {_why(e)}") from None
     if found.foreign and not force:
@@ -251,27 +254,36 @@ def commit(
         The paths written, in the order of ``outputs``.
 
     Raises:
-        OutputError: files stackcad did not write are in the way (without ``force``), or
-            the system refused (the message names ``directory`` and the cause).
+        OutputError: files stackcad did not write are in the way (without ``force``), a
+            link is where a folder goes, the folder is read-only, or the system refused
+            (the message names ``directory`` and the cause).
     """
     keep = [k for k in keep if k not in outputs]
+    unsafe = next((rel for rel in [*outputs, *keep] if not _safe_rel(rel)), None)
+    if unsafe is not None:
+        raise OutputError(f"cannot write {_shown(directory)}: {unsafe!r} is not a path inside it: "
+                          f"name files relative to the folder, without '..'")
     try:
-        recover(directory)
-        root = Path(directory).resolve()
-        found = survey(directory)
-        blocking = [c for c in found.changed if c in outputs]
-        foreign = [f for f in found.foreign if f not in keep]
-        if (foreign or blocking) and not force:
-            raise _refusal(directory, foreign, blocking)
-        carry = sorted({*(c for c in found.changed if c not in outputs), *(k for k in keep if (root / k).is_file())})
-        kept = {rel: sha256((root / rel).read_bytes()) for rel in carry}
-        doc = manifest(outputs, name=name, model=model, stack=stack, kept=kept)
-        in_place = found.exists and (found.foreign or _holds_cwd(root) or not os.access(root.parent, os.W_OK))
-        if in_place:
-            _check_clashes(directory, root, outputs)
-            _commit_in_place(root, outputs, doc, sorted(set(found.owned) - set(outputs)))
-        else:
-            _commit_beside(root, outputs, doc, carry if found.exists else [])
+        with locked(directory):  # waits for another build into the folder
+            recover(directory)
+            root = Path(directory).resolve()
+            found = survey(directory)
+            _check_writable(directory)
+            blocking = [c for c in found.changed if c in outputs]
+            foreign = [f for f in found.foreign if f not in keep]
+            if (foreign or blocking) and not force:
+                raise _refusal(directory, foreign, blocking)
+            mine = [k for k in keep if _real_file(root, k)]  # a link at a kept name is not carried
+            carry = sorted({*(c for c in found.changed if c not in outputs), *mine})
+            kept = {rel: sha256((root / rel).read_bytes()) for rel in carry}
+            doc = manifest(outputs, name=name, model=model, stack=stack, kept=kept)
+            in_place = found.exists and (found.foreign or _holds_cwd(root) or not os.access(root.parent, os.W_OK)
+                                         or not _can_keep_owner(root))
+            if in_place:
+                _check_clashes(directory, root, outputs)
+                _commit_in_place(directory, root, outputs, doc)
+            else:
+                _commit_beside(root, outputs, doc, carry if found.exists else [])
     except OSError as e:
         raise OutputError(f"cannot write {_shown(directory)}: {_why(e)}") from None
     return [Path(directory) / rel for rel in outputs]
@@ -283,6 +295,8 @@ def _commit_beside(root: Path, outputs: Mapping[str, bytes], doc: bytes, carry: 
     root.parent.mkdir(parents=True, exist_ok=True)
     new.mkdir()
     try:
+        if root.exists():
+            _same_mode(root, new)  # before any file: a setgid folder's group reaches them
         _write_all(new, outputs)
         for rel in carry:
             _link_or_copy(root / rel, new / rel)
@@ -305,60 +319,88 @@ def _commit_beside(root: Path, outputs: Mapping[str, bytes], doc: bytes, carry: 
         raise
 
 
-def _commit_in_place(root: Path, outputs: Mapping[str, bytes], doc: bytes, stale: list[str]) -> None:
-    """New files into ``root/.stackcad-new`` (the list of old files to remove, the manifest
-    last), then moved in (``_roll_forward``)."""
+def _commit_in_place(directory, root: Path, outputs: Mapping[str, bytes], doc: bytes) -> None:
+    """New files into ``root/.stackcad-new`` (the manifest last), then moved in (``_roll_forward``)."""
     scratch = root / _INSIDE
     scratch.mkdir()
     try:
         _write_all(scratch, outputs)
-        (scratch / _REMOVE).write_bytes(json.dumps(stale).encode("utf-8"))
         _write_marker(scratch, doc)
     except Exception:
         _discard(scratch)
         raise
-    _roll_forward(root)
+    _roll_forward(directory, root)
 
 
-def _roll_forward(root: Path) -> None:
-    """Finish an in-place commit whose scratch folder holds its manifest (idempotent)."""
+def _roll_forward(directory, root: Path) -> None:
+    """Finish an in-place commit whose scratch folder holds its manifest (idempotent).
+
+    Nothing the scratch folder says is trusted as a list of what to remove: the old files
+    to remove are found again (``survey``: stackcad's own, unchanged, real files of the
+    folder), and every file moved in must be a safe path, a real file whose hash the
+    manifest gives, going into real folders of ``root``. New files go in first and old ones
+    out after, so a crash leaves the old build with some files already replaced, and the
+    next commit finishes the move.
+    """
     scratch = root / _INSIDE
     new = _read_manifest(scratch / MANIFEST)
-    try:
-        stale = json.loads((scratch / _REMOVE).read_bytes())
-    except (OSError, ValueError):
-        stale = []
+    listed = [*new["files"], *new.get("kept", {})]
+    bad = next((rel for rel in listed if not _safe_rel(rel) or not _real_dirs(scratch, rel)), None)
+    if bad is None:
+        bad = next((rel for rel in new["files"] if _real_file(scratch, rel) is False), None)
+    if bad is not None:
+        raise OutputError(
+            f"cannot write {_shown(directory)}: {_INSIDE}/ inside it was not left by stackcad (its manifest "
+            f"names {bad!r}, not a file of the folder): remove {_INSIDE}/ and build again"
+        )
+    moves = [rel for rel in new["files"] if _real_file(scratch, rel)]
+    for rel in moves:
+        if sha256((scratch / rel).read_bytes()) != new["files"][rel]:
+            raise OutputError(
+                f"cannot write {_shown(directory)}: {_INSIDE}/{rel} inside it is not the file its manifest "
+                f"names: remove {_INSIDE}/ and build again"
+            )
+        _check_clashes(directory, root, [rel])
+    stale = sorted(rel for rel in set(survey(root).owned) - set(new["files"]) if not rel.startswith(_INSIDE + "/"))
+    for rel in moves:
+        (root / rel).parent.mkdir(parents=True, exist_ok=True)
+        os.replace(scratch / rel, root / rel)
     for rel in stale:
-        if rel not in new["files"]:
+        if _real_dirs(root, rel):
             (root / rel).unlink(missing_ok=True)
             _prune(root, rel)
-    for rel in new["files"]:
-        if (scratch / rel).is_file():
-            (root / rel).parent.mkdir(parents=True, exist_ok=True)
-            os.replace(scratch / rel, root / rel)
     os.replace(scratch / MANIFEST, root / MANIFEST)
     _discard(scratch)
 
 
 def recover(directory: str | Path) -> None:
-    """Finish or undo what a crashed commit into ``directory`` left (nothing if none did)."""
+    """Finish or undo what a crashed commit into ``directory`` left (nothing if none did).
+
+    A link at a scratch name is removed as a link, never followed; a scratch folder
+    beside the folder is removed whole or renamed into place as a unit.
+    """
     root = Path(directory).resolve()
     new, old = _beside(root, "new"), _beside(root, "old")
+    for path in (new, old, root / _INSIDE):
+        if path.is_symlink():
+            path.unlink()
     if root.is_dir():
         _discard(new)
         _discard(old)
         scratch = root / _INSIDE
-        if scratch.exists():
+        if scratch.is_dir():
             if _read_manifest(scratch / MANIFEST) is not None:
-                _roll_forward(root)
+                _roll_forward(directory, root)
             else:
                 _discard(scratch)
         for child in list(root.iterdir()):  # a crash while writing a subfolder of this one
             m = _BESIDE.fullmatch(child.name)
-            if m and child.is_dir():
+            if m and _safe_rel(m.group(1)) and not (root / m.group(1)).is_symlink():
                 recover(root / m.group(1))
+            elif m:  # beside a link, or named to lead outside: never stackcad's
+                _discard(child)
     elif not root.exists():
-        if _read_manifest(new / MANIFEST) is not None:
+        if new.is_dir() and _read_manifest(new / MANIFEST) is not None:
             os.rename(new, root)
             _discard(old)
         elif old.is_dir():
@@ -371,13 +413,23 @@ def recover(directory: str | Path) -> None:
 # -- helpers -------------------------------------------------------------------------------
 
 
-def _check_clashes(directory, root: Path, outputs: Mapping[str, bytes]) -> None:
-    """A folder of yours where a new file goes, or a file of yours where it needs a folder."""
+def _check_clashes(directory, root: Path, outputs: Iterable[str]) -> None:
+    """A folder of yours where a new file goes, a file of yours where it needs a folder, or a
+    link where it needs a folder (never written through: it leads outside the folder)."""
     for rel in outputs:
         parts = Path(rel).parts
+        for k in range(1, len(parts)):
+            path = root.joinpath(*parts[:k])
+            if path.is_symlink():
+                raise OutputError(
+                    f"cannot write {_shown(directory)}: {Path(*parts[:k]).as_posix()} is a link where stackcad "
+                    f"writes the folder of {rel}, and stackcad never writes through a link: remove the link "
+                    f"or choose another folder"
+                )
         for k in range(1, len(parts) + 1):
             path = root.joinpath(*parts[:k])
-            if (k < len(parts) and path.exists() and not path.is_dir()) or (k == len(parts) and path.is_dir()):
+            mid = k < len(parts)
+            if (mid and path.exists() and not path.is_dir()) or (not mid and path.is_dir() and not path.is_symlink()):
                 what = "a folder" if k == len(parts) else "a file"
                 raise OutputError(
                     f"cannot write {_shown(directory)}: {Path(*parts[:k]).as_posix()} is {what} of yours where "
@@ -412,12 +464,72 @@ def _beside(root: Path, which: str) -> Path:
 
 
 def _discard(path: Path) -> None:
-    """Remove a scratch folder, if there is one; a failure is left for the next commit."""
+    """Remove a scratch folder, if there is one (a link as a link); a failure is left for
+    the next commit."""
     try:
-        if path.is_dir():
-            shutil.rmtree(path)
+        if path.is_symlink():
+            path.unlink()
+        elif path.is_dir():
+            shutil.rmtree(path)  # removes links inside as links, never following them
     except Exception:
         pass
+
+
+def _safe_rel(rel) -> bool:
+    """A relative path that stays inside its folder: no ``..``, no absolute path or drive."""
+    if not isinstance(rel, str) or not rel or "\\" in rel or "\0" in rel or rel.startswith("/") or ":" in rel:
+        return False
+    return all(part not in ("", ".", "..") for part in rel.split("/"))
+
+
+def _real_dirs(root: Path, rel: str) -> bool:
+    """Every folder above ``rel`` inside ``root`` is a real folder or missing (no link)."""
+    path = root
+    for part in rel.split("/")[:-1]:
+        path = path / part
+        if path.is_symlink() or (path.exists() and not path.is_dir()):
+            return False
+    return True
+
+
+def _real_file(root: Path, rel: str) -> bool | None:
+    """``root/rel`` is a real file (True), missing (None), or something else (False)."""
+    path = root / rel
+    if not _real_dirs(root, rel):
+        return False
+    if not path.exists() and not path.is_symlink():
+        return None
+    return path.is_file() and not path.is_symlink()
+
+
+def _check_writable(directory) -> None:
+    """A folder the user made read-only is theirs to open: refused, not replaced."""
+    root = Path(directory)
+    if root.is_dir():
+        mode = stat.S_IMODE(root.stat().st_mode)
+        if not mode & 0o222 or not os.access(root, os.W_OK):
+            raise OutputError(
+                f"cannot write {_shown(directory)}: it is read-only (mode {mode:o}): make it writable "
+                f"(chmod u+w) for stackcad to replace its files, or choose another folder"
+            )
+
+
+def _can_keep_owner(root: Path) -> bool:
+    """Whether a folder made beside ``root`` can take its owner and group (else: in place)."""
+    if not hasattr(os, "geteuid") or os.geteuid() == 0:
+        return True
+    st = root.stat()
+    return st.st_uid == os.geteuid() and (st.st_gid == os.getegid() or st.st_gid in os.getgroups())
+
+
+def _same_mode(root: Path, new: Path) -> None:
+    """``new`` takes ``root``'s owner, group and mode, setgid bit included."""
+    st = root.stat()
+    if hasattr(os, "chown"):
+        now = new.stat()
+        if (now.st_uid, now.st_gid) != (st.st_uid, st.st_gid):
+            os.chown(new, st.st_uid if os.geteuid() == 0 else -1, st.st_gid)
+    os.chmod(new, stat.S_IMODE(st.st_mode))
 
 
 def _prune(root: Path, rel: str) -> None:
@@ -468,11 +580,6 @@ def _exchange(a: Path, b: Path) -> bool:
     if err in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EPERM):
         return False
     raise OSError(err, os.strerror(err))
-
-
-def _shown(directory: str | Path) -> str:
-    text = str(directory)
-    return text if text.endswith(("/", os.sep)) else text + "/"
 
 
 def _why(e: OSError) -> str:
