@@ -20,8 +20,20 @@ folder:
   them, the old build waits under ``.<name>.stackcad-old``); the next commit into the folder
   finishes or undoes whatever a crash left. A folder that cannot be swapped (the current
   directory or one holding it, one holding files of yours, one in a folder stackcad may not
-  write) is committed in place: the new files go into ``.stackcad-new`` inside it, manifest
-  last, and are then moved in; a crash once that manifest is written is rolled forward.
+  write, one whose owner or group a new folder could not take) is committed in place: the
+  new files go into ``.stackcad-new`` inside it, manifest last, then are moved in, and only
+  then are the old ones removed; a crash once that manifest is written is rolled forward
+  by the next commit.
+- **Nothing outside the folder.** Scratch state found on disk is never trusted: the old
+  files to remove are found again from the files present, every path a scratch manifest
+  names must lie inside the folder (else it is refused by name), and a link at a scratch
+  name is removed as a link. Files go only into real folders: a link where a folder goes
+  is refused by name, with or without ``force``; a link at a file's name is replaced as
+  a link (export.folderpaths).
+- **One build at a time** (export.folderlock): a lock beside the folder, held for the
+  whole commit; a second build waits for it.
+- **The folder stays yours.** The new folder takes the old one's mode, group and setgid
+  bit before any file goes in; a folder made read-only is refused, not replaced.
 
 Writers render into memory first (export.outputs), so a failing writer writes nothing.
 """
@@ -34,7 +46,6 @@ import json
 import os
 import re
 import shutil
-import stat
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +54,7 @@ from typing import TYPE_CHECKING, Iterable, Mapping
 from ..errors import OutputError
 from .folderlock import is_lock, locked
 from .folderlock import shown as _shown
+from .folderpaths import can_keep_owner, check_writable, inside, keep_mode, real_dirs, real_file
 
 if TYPE_CHECKING:
     from ..job.pens import PenSet
@@ -209,7 +221,7 @@ def precheck(directory: str | Path, force: bool = False) -> Survey:
         with locked(directory):
             recover(directory)
             found = survey(directory)
-            _check_writable(directory)
+            check_writable(directory)
     except OSError as e:
         raise OutputError(f"cannot write {_shown(directory)}: {_why(e)}") from None
     if found.foreign and not force:
@@ -259,7 +271,7 @@ def commit(
             (the message names ``directory`` and the cause).
     """
     keep = [k for k in keep if k not in outputs]
-    unsafe = next((rel for rel in [*outputs, *keep] if not _safe_rel(rel)), None)
+    unsafe = next((rel for rel in [*outputs, *keep] if not inside(rel)), None)
     if unsafe is not None:
         raise OutputError(f"cannot write {_shown(directory)}: {unsafe!r} is not a path inside it: "
                           f"name files relative to the folder, without '..'")
@@ -268,17 +280,17 @@ def commit(
             recover(directory)
             root = Path(directory).resolve()
             found = survey(directory)
-            _check_writable(directory)
+            check_writable(directory)
             blocking = [c for c in found.changed if c in outputs]
             foreign = [f for f in found.foreign if f not in keep]
             if (foreign or blocking) and not force:
                 raise _refusal(directory, foreign, blocking)
-            mine = [k for k in keep if _real_file(root, k)]  # a link at a kept name is not carried
+            mine = [k for k in keep if real_file(root, k)]  # a link at a kept name is not carried
             carry = sorted({*(c for c in found.changed if c not in outputs), *mine})
             kept = {rel: sha256((root / rel).read_bytes()) for rel in carry}
             doc = manifest(outputs, name=name, model=model, stack=stack, kept=kept)
             in_place = found.exists and (found.foreign or _holds_cwd(root) or not os.access(root.parent, os.W_OK)
-                                         or not _can_keep_owner(root))
+                                         or not can_keep_owner(root))
             if in_place:
                 _check_clashes(directory, root, outputs)
                 _commit_in_place(directory, root, outputs, doc)
@@ -296,7 +308,7 @@ def _commit_beside(root: Path, outputs: Mapping[str, bytes], doc: bytes, carry: 
     new.mkdir()
     try:
         if root.exists():
-            _same_mode(root, new)  # before any file: a setgid folder's group reaches them
+            keep_mode(root, new)  # before any file: a setgid folder's group reaches them
         _write_all(new, outputs)
         for rel in carry:
             _link_or_copy(root / rel, new / rel)
@@ -345,15 +357,15 @@ def _roll_forward(directory, root: Path) -> None:
     scratch = root / _INSIDE
     new = _read_manifest(scratch / MANIFEST)
     listed = [*new["files"], *new.get("kept", {})]
-    bad = next((rel for rel in listed if not _safe_rel(rel) or not _real_dirs(scratch, rel)), None)
+    bad = next((rel for rel in listed if not inside(rel) or not real_dirs(scratch, rel)), None)
     if bad is None:
-        bad = next((rel for rel in new["files"] if _real_file(scratch, rel) is False), None)
+        bad = next((rel for rel in new["files"] if real_file(scratch, rel) is False), None)
     if bad is not None:
         raise OutputError(
             f"cannot write {_shown(directory)}: {_INSIDE}/ inside it was not left by stackcad (its manifest "
             f"names {bad!r}, not a file of the folder): remove {_INSIDE}/ and build again"
         )
-    moves = [rel for rel in new["files"] if _real_file(scratch, rel)]
+    moves = [rel for rel in new["files"] if real_file(scratch, rel)]
     for rel in moves:
         if sha256((scratch / rel).read_bytes()) != new["files"][rel]:
             raise OutputError(
@@ -366,7 +378,7 @@ def _roll_forward(directory, root: Path) -> None:
         (root / rel).parent.mkdir(parents=True, exist_ok=True)
         os.replace(scratch / rel, root / rel)
     for rel in stale:
-        if _real_dirs(root, rel):
+        if real_dirs(root, rel):
             (root / rel).unlink(missing_ok=True)
             _prune(root, rel)
     os.replace(scratch / MANIFEST, root / MANIFEST)
@@ -395,7 +407,7 @@ def recover(directory: str | Path) -> None:
                 _discard(scratch)
         for child in list(root.iterdir()):  # a crash while writing a subfolder of this one
             m = _BESIDE.fullmatch(child.name)
-            if m and _safe_rel(m.group(1)) and not (root / m.group(1)).is_symlink():
+            if m and inside(m.group(1)) and not (root / m.group(1)).is_symlink():
                 recover(root / m.group(1))
             elif m:  # beside a link, or named to lead outside: never stackcad's
                 _discard(child)
@@ -473,63 +485,6 @@ def _discard(path: Path) -> None:
             shutil.rmtree(path)  # removes links inside as links, never following them
     except Exception:
         pass
-
-
-def _safe_rel(rel) -> bool:
-    """A relative path that stays inside its folder: no ``..``, no absolute path or drive."""
-    if not isinstance(rel, str) or not rel or "\\" in rel or "\0" in rel or rel.startswith("/") or ":" in rel:
-        return False
-    return all(part not in ("", ".", "..") for part in rel.split("/"))
-
-
-def _real_dirs(root: Path, rel: str) -> bool:
-    """Every folder above ``rel`` inside ``root`` is a real folder or missing (no link)."""
-    path = root
-    for part in rel.split("/")[:-1]:
-        path = path / part
-        if path.is_symlink() or (path.exists() and not path.is_dir()):
-            return False
-    return True
-
-
-def _real_file(root: Path, rel: str) -> bool | None:
-    """``root/rel`` is a real file (True), missing (None), or something else (False)."""
-    path = root / rel
-    if not _real_dirs(root, rel):
-        return False
-    if not path.exists() and not path.is_symlink():
-        return None
-    return path.is_file() and not path.is_symlink()
-
-
-def _check_writable(directory) -> None:
-    """A folder the user made read-only is theirs to open: refused, not replaced."""
-    root = Path(directory)
-    if root.is_dir():
-        mode = stat.S_IMODE(root.stat().st_mode)
-        if not mode & 0o222 or not os.access(root, os.W_OK):
-            raise OutputError(
-                f"cannot write {_shown(directory)}: it is read-only (mode {mode:o}): make it writable "
-                f"(chmod u+w) for stackcad to replace its files, or choose another folder"
-            )
-
-
-def _can_keep_owner(root: Path) -> bool:
-    """Whether a folder made beside ``root`` can take its owner and group (else: in place)."""
-    if not hasattr(os, "geteuid") or os.geteuid() == 0:
-        return True
-    st = root.stat()
-    return st.st_uid == os.geteuid() and (st.st_gid == os.getegid() or st.st_gid in os.getgroups())
-
-
-def _same_mode(root: Path, new: Path) -> None:
-    """``new`` takes ``root``'s owner, group and mode, setgid bit included."""
-    st = root.stat()
-    if hasattr(os, "chown"):
-        now = new.stat()
-        if (now.st_uid, now.st_gid) != (st.st_uid, st.st_gid):
-            os.chown(new, st.st_uid if os.geteuid() == 0 else -1, st.st_gid)
-    os.chmod(new, stat.S_IMODE(st.st_mode))
 
 
 def _prune(root: Path, rel: str) -> None:
