@@ -361,3 +361,12 @@ def test_a_read_only_folder_is_refused(place):
     finally:
         os.chmod(out, 0o755)
     assert tree(out) == before
+
+
+def test_a_lock_left_inside_the_folder_is_not_a_file_of_yours(place):
+    out = place / "out"
+    (out / ".b.stackcad-lock").write_text("12345\n")  # a subfolder's build, killed
+    files.commit(out, NEW)
+    (out / ".c.stackcad-lock").write_text("my notes, under a name like a lock's\n" * 3)
+    with pytest.raises(OutputError, match=r"\.c\.stackcad-lock"):
+        files.commit(out, NEW)

@@ -178,7 +178,7 @@ def survey(directory: str | Path) -> Survey:
             out.foreign.append(prefix)
         for n in sorted(names) + sorted(d for d in dirs if os.path.islink(os.path.join(folder, d))):
             rel, path = prefix + n, os.path.join(folder, n)
-            if (rel == MANIFEST and doc is not None) or (is_lock(n) and not os.path.islink(path)):
+            if (rel == MANIFEST and doc is not None) or (is_lock(path) and not os.path.islink(path)):
                 continue
             if os.path.islink(path) or not os.path.isfile(path) or (rel not in listed and rel not in kept):
                 out.foreign.append(rel + ("/" if os.path.isdir(path) else ""))

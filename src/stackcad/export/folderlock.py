@@ -40,14 +40,18 @@ _HELD: dict[str, list] = {}
 _GUARD = threading.Lock()
 
 
-def is_lock(name: str) -> bool:
-    """Whether a file of this name is a build's lock (not a file of the folder)."""
-    return _NAME.fullmatch(name) is not None
+def is_lock(path: str | Path) -> bool:
+    """Whether the file at ``path`` is a build's lock (its name, and a pid or nothing in it),
+    not a file of the folder."""
+    try:
+        return _NAME.fullmatch(Path(path).name) is not None and os.path.getsize(path) <= 32
+    except OSError:
+        return False
 
 
 def lock_path(directory: str | Path) -> Path:
-    """The lock file of the output folder ``directory``."""
-    root = Path(os.path.abspath(directory))
+    """The lock file of the output folder ``directory`` (of the folder it leads to, if a link)."""
+    root = Path(directory).resolve()
     parent = root.parent
     if root.is_dir() and parent.is_dir() and not os.access(parent, os.W_OK):
         return root / SUFFIX  # never swapped: committed in place
