@@ -251,24 +251,26 @@ def test_a_link_at_the_lock_name_is_removed_not_followed(tmp_path):
 
 
 SLOW = "import time\n\ntime.sleep(1)\n"
+"""A model that takes a second and then has no Stack: the first build holds the folder for
+that second without the cost of a compile in a second process."""
 
 
 def test_two_builds_into_one_folder_take_turns(tmp_path):
     model = tmp_path / "slow.py"
-    model.write_text(SLOW + CASE.read_text())
+    model.write_text(SLOW)
     out = tmp_path / "out"
     first = subprocess.Popen([sys.executable, "-m", "stackcad.cli", "build", str(model), "-o", str(out)],
                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lock, deadline = lock_path(out), time.monotonic() + 60
     while not (lock.exists() and lock.read_text().strip() == str(first.pid)):
         assert first.poll() is None and time.monotonic() < deadline, "the first build never took the lock"
-        time.sleep(0.02)
-    busy = build(model, "-o", out, "--no-wait")
+        time.sleep(0.01)
+    busy = build(CASE, "-o", out, "--no-wait")
     assert busy.exit_code == EXIT_ERROR and f"another build (pid {first.pid}) is writing it" in busy.output
-    second = build(model, "-o", out)
+    second = build(CASE, "-o", out)
     assert second.exit_code == EXIT_OK, second.output
     assert f"waiting for another build into {out}/ (pid {first.pid}) to finish" in second.output
-    assert first.wait(60) == EXIT_OK, first.stdout.read()
+    assert first.wait(60) == EXIT_ERROR and "Stack" in first.stdout.read()  # it ran its second, then stopped
     doc = json.loads((out / files.MANIFEST).read_text())  # one whole build: every listed file, as listed
     assert {p for p in tree(out) if p != files.MANIFEST} == set(doc["files"])
     assert all(files.sha256((out / rel).read_bytes()) == digest for rel, digest in doc["files"].items())
