@@ -372,3 +372,12 @@ def test_a_lock_left_inside_the_folder_is_not_a_file_of_yours(place):
     (out / ".c.stackcad-lock").write_text("my notes, under a name like a lock's\n" * 3)
     with pytest.raises(OutputError, match=r"\.c\.stackcad-lock"):
         files.commit(out, NEW)
+
+
+def test_a_lock_that_cannot_be_made_is_a_message(tmp_path):
+    (tmp_path / "file").write_text("")
+    result = build(CASE, "-o", tmp_path / "file" / "deeper" / "out")  # nothing to lock: the folder is refused
+    assert result.exit_code == EXIT_ERROR and "is a file, not a folder" in result.output, result.output
+    lock_path(tmp_path / "out").mkdir()  # a folder of yours at the lock's name
+    result = build(CASE, "-o", tmp_path / "out")
+    assert result.exit_code == EXIT_ERROR and ".out.stackcad-lock" in result.output and "internal" not in result.output

@@ -85,8 +85,12 @@ def locked(directory: str | Path, wait: bool = True, say: Callable[[str], None] 
         raise _busy(directory, os.getpid())
     try:
         if entry[1] == 0:
-            entry[3] = _make_parents(path.parent)
-            entry[0] = None if entry[3] is None else _acquire(path, directory, wait, say or _say)
+            try:
+                entry[3] = _make_parents(path.parent)
+                entry[0] = None if entry[3] is None else _acquire(path, directory, wait, say or _say)
+            except OSError as e:
+                why = (e.strerror or type(e).__name__).lower()
+                raise OutputError(f"cannot write {shown(directory)}: {why} ({path.name})") from None
         entry[1] += 1
         try:
             yield
