@@ -381,3 +381,13 @@ def test_a_lock_that_cannot_be_made_is_a_message(tmp_path):
     lock_path(tmp_path / "out").mkdir()  # a folder of yours at the lock's name
     result = build(CASE, "-o", tmp_path / "out")
     assert result.exit_code == EXIT_ERROR and ".out.stackcad-lock" in result.output and "internal" not in result.output
+
+
+def test_a_manifest_naming_a_file_outside_is_never_read(place):
+    out = place / "out"
+    os.mkfifo(place / "elsewhere" / files.MANIFEST)  # reading it would hang the build
+    doc = json.loads((out / files.MANIFEST).read_text())
+    doc["files"]["../elsewhere/.stackcad.json"] = "0" * 64
+    (out / files.MANIFEST).write_text(json.dumps(doc))
+    files.commit(out, NEW)
+    assert tree(out) == references(place)[1]

@@ -162,7 +162,7 @@ def survey(directory: str | Path) -> Survey:
     doc = _read_manifest(root / MANIFEST)
     listed: dict[str, str] = dict(doc["files"]) if doc else {}
     kept: set[str] = set(doc.get("kept", {})) if doc else set()
-    for rel in [r for r in listed if r.endswith("/" + MANIFEST)]:
+    for rel in [r for r in listed if r.endswith("/" + MANIFEST) and inside(r) and real_file(root, r)]:
         inner = _read_manifest(root / rel)  # a subfolder rebuilt on its own speaks for itself
         if inner is not None:
             sub = rel[: -len(MANIFEST)]
