@@ -102,16 +102,17 @@ def test_a_planted_scratch_that_is_a_link_is_removed_as_a_link(place):
     assert tree(out) == references(place)[1]
 
 
+@pytest.mark.parametrize("force", [False, True], ids=["plain", "force"])
 @pytest.mark.parametrize("which", ["new", "old"])
 @pytest.mark.parametrize("exists", [True, False], ids=["out", "no-out"])
-def test_a_scratch_name_beside_out_that_is_a_link_is_never_followed(place, which, exists):
+def test_a_scratch_name_beside_out_that_is_a_link_is_never_followed(place, which, exists, force):
     out, elsewhere = place / "out", place / "elsewhere"
     (elsewhere / files.MANIFEST).write_bytes(files.manifest({"victim.txt": b"keep me too"}))
     before = outside(place)
     if not exists:
         shutil.rmtree(out)
     (place / f".out.stackcad-{which}").symlink_to(elsewhere)
-    files.commit(out, NEW, force=True)
+    files.commit(out, NEW, force=force)
     assert not out.is_symlink() and out.is_dir() and tree(out) == references(place)[1]
     assert outside(place) == before and not (place / f".out.stackcad-{which}").is_symlink()
 
