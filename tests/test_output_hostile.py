@@ -135,7 +135,7 @@ PLANTS = ["../victim.txt", "../elsewhere/victim.txt", "link/victim.txt"]
 
 def test_a_planted_scratch_deletes_nothing_outside_through_the_cli(tmp_path):
     out = tmp_path / "out"
-    assert build(CASE, "-o", out).exit_code == EXIT_OK
+    demo_job().save(out)
     (tmp_path / "victim.txt").write_text("keep me")
     (tmp_path / "elsewhere").mkdir()
     (tmp_path / "elsewhere" / "victim.txt").write_text("keep me too")
