@@ -52,5 +52,18 @@ class DrawingError(StackError):
 
 
 def fmt_point(x: float, y: float) -> str:
-    """Format a place the way every message does: (x, y) in mm with one decimal."""
-    return f"({x:.1f}, {y:.1f})"
+    """Format a place the way every message does: (x, y) in mm with one decimal (a huge or
+    non-finite coordinate rounded: ``1.75e+300``, ``inf``)."""
+    return f"({fmt_num(x, 1)}, {fmt_num(y, 1)})"
+
+
+def fmt_num(v: float, decimals: int = 3) -> str:
+    """A number for a message: ``decimals`` after the point up to a million, else three
+    significant digits (``1.75e+300``), never hundreds of digits."""
+    try:
+        v = float(v)
+    except (TypeError, ValueError, OverflowError):
+        return repr(v)[:40]
+    if v != v or abs(v) == float("inf") or abs(v) >= 1e6:
+        return f"{v:.3g}"
+    return f"{v:.{decimals}f}"

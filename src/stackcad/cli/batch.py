@@ -100,6 +100,8 @@ def _options(ctx: click.Context) -> list[str]:
     thickness = (ctx.obj or {}).get("thickness")
     out += ["--thickness", repr(thickness)] if thickness is not None else []
     out += ["--force"] if p.get("force") else []
+    for name, value in ((ctx.obj or {}).get("limits") or {}).items():
+        out += ["--limit", f"{name}={value}"]
     return out
 
 

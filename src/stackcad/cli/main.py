@@ -66,6 +66,10 @@ def _model_options(f, many: bool = False):
         "--thickness", type=float, default=None, expose_value=False, callback=_keep,
         help="Sheet thickness in mm for a drawing (.svg, .dxf: default 3; .step: default from its heights).",
     )(f)
+    f = click.option(
+        "--limit", "limits", multiple=True, metavar="NAME=VALUE", expose_value=False, callback=_limits,
+        help="Raise an input limit for the files read, e.g. --limit svg_elements=50000 (README: Input limits). Repeatable.",
+    )(f)
     path = click.Path(dir_okay=False, path_type=Path)
     f = click.argument("models", nargs=-1, required=True, type=path, metavar="MODEL...")(f) if many else click.argument("model", type=path)(f)
     return f
@@ -81,7 +85,26 @@ def _keep(ctx, param, value):
     return value
 
 
+def _limits(ctx, param, value):
+    """``--limit NAME=VALUE``: checked now, applied while the model is read (``_load``)."""
+    from ..process.limits import LimitError, parse
+
+    try:
+        ctx.ensure_object(dict)["limits"] = parse(value)
+    except LimitError as e:
+        raise click.BadParameter(str(e), param_hint="--limit") from None
+    return value
+
+
 def _load(model: Path, stack_name: str | None) -> dict:
+    """What MODEL holds (``_read``), read within the input limits given with ``--limit``."""
+    from ..process.limits import raised
+
+    with raised((click.get_current_context().obj or {}).get("limits")):
+        return _read(model, stack_name)
+
+
+def _read(model: Path, stack_name: str | None) -> dict:
     """What MODEL holds: {variable: Stack} of a model script or drawing (cli.modelfile), or
     {name: Job} of a job file (``.json``: Job.from_json) to verify or export again."""
     from ..errors import ModelFileError

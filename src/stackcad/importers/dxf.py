@@ -23,9 +23,11 @@ from pathlib import Path
 
 from shapely.affinity import translate
 
-from ..errors import DrawingError, fmt_point
+from ..errors import DrawingError, fmt_num, fmt_point
 from ..model.parts import StackWarning
-from .shapes import MARGIN, Item, build, check_overlaps, check_ring, nested_regions, parse_sheets, span_text, work_area
+from ..process.limits import Limits, fmt_count
+from .shapes import (MARGIN, Budget, Item, build, check_overlaps, check_ring, nested_regions, parse_sheets, span_text,
+                     work_area)
 
 MM_PER_UNIT = {
     0: 1.0, 1: 25.4, 2: 304.8, 4: 1.0, 5: 10.0, 6: 1000.0, 8: 25.4e-6, 9: 0.0254, 10: 914.4, 13: 1e-3, 14: 100.0,
@@ -36,7 +38,7 @@ OUTLINES = ("LWPOLYLINE", "POLYLINE", "CIRCLE", "ARC", "LINE", "ELLIPSE", "SPLIN
 
 
 def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, name: str | None = None,
-               margin: float = MARGIN):
+               margin: float = MARGIN, limits: dict | None = None):
     """Read a DXF drawing into a Stack (made, or ``stack`` added to), and return it.
 
     Args:
@@ -49,9 +51,12 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
         name: the new Stack's name (default: the file's stem); with ``stack``, a prefix for
             the part names.
         margin: mm of sheet round the drawing in a new Stack. Defaults to 5.
+        limits: input limits raised for this file, e.g. ``{"dxf_entities": 200_000}``
+            (``stackcad.process.limits``). Defaults to None: the limits in force.
 
     Raises:
-        DrawingError: the file, the layer and the entity's handle, and what to change.
+        DrawingError: the file, the layer and the entity's handle, and what to change; or the
+        input limit the file exceeds, its count and how to raise it.
     """
     import ezdxf
 
@@ -59,6 +64,8 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
     file = path.name
     if not path.is_file():
         raise DrawingError(f"{path}: no such file")
+    limits = Limits(limits)
+    limits.file(path, DrawingError)
     try:
         doc = ezdxf.readfile(str(path))
     except (OSError, ezdxf.DXFError) as e:
@@ -74,7 +81,8 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
         )
     scale = MM_PER_UNIT[code]
     tolerance = stack.tolerance if stack is not None else 0.01
-    pieces, skipped = _pieces(doc, file, scale, tolerance)
+    _expanded(doc, file, limits)
+    pieces, skipped = _pieces(doc, file, scale, tolerance, Budget(limits, file))
     if skipped:
         warnings.warn(
             f"{file}: not imported: " + ", ".join(f"{n} {k}" for k, n in sorted(skipped.items()))
@@ -113,8 +121,53 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
     return build(items, stack, sheets=sheets, thickness=thickness, size=size, name=name or path.stem, prefix=prefix)
 
 
-def _pieces(doc, file: str, scale: float, tolerance: float) -> tuple[list[dict], dict[str, int]]:
+def _copies(insert) -> int:
+    """How many copies of its block an INSERT places: rows x columns of a MINSERT array, else 1."""
+    return max(1, int(insert.dxf.get("row_count", 1) or 1)) * max(1, int(insert.dxf.get("column_count", 1) or 1))
+
+
+def _expanded(doc, file: str, limits: Limits) -> None:
+    """DrawingError if the model space, every INSERT expanded (a MINSERT's rows x columns
+    times), holds more entities than ``dxf_entities``, nests blocks deeper than ``depth``, or
+    has a block that inserts itself (directly or through others). Each block is counted
+    once, so a "block bomb" (blocks inserting each other in a fan) is counted, not built."""
+    deepest = limits["depth"]
+    memo: dict[str, int] = {}
+
+    def count(entities, chain: tuple[str, ...]) -> int:
+        n = 0
+        for e in entities:
+            if e.dxftype() != "INSERT":
+                n += 1
+                continue
+            block = e.dxf.get("name", "")
+            if block in chain:
+                loop = " > ".join(f"'{b}'" for b in chain[chain.index(block):] + (block,))
+                raise DrawingError(
+                    f"{file}: block '{block}' inserts itself ({loop}, INSERT {e.dxf.get('handle', '?')}): an endless "
+                    f"copy; explode or delete the INSERT inside the block (AutoCAD: BEDIT)"
+                )
+            if len(chain) + 1 > deepest:
+                raise DrawingError(
+                    f"{file}: blocks are inserted {len(chain) + 1} deep (" + " > ".join(chain + (block,)) + "), over "
+                    f"the input limit depth = {fmt_count(deepest)}: explode the nested blocks, or raise the limit "
+                    f"with limits={{'depth': {len(chain) + 1}}} (stackcad build/verify --limit depth={len(chain) + 1})"
+                )
+            if block not in memo:
+                content = doc.blocks.get(block)
+                memo[block] = 0 if content is None else count(content, chain + (block,))
+            n += _copies(e) * memo[block]
+        return n
+
+    n = count(doc.modelspace(), ())
+    limits.check("dxf_entities", n, file, DrawingError,
+                 f"{fmt_count(n)} entities in the model space (each block insert counted as what it copies)")
+
+
+def _pieces(doc, file: str, scale: float, tolerance: float, budget: Budget) -> tuple[list[dict], dict[str, int]]:
     """Every outline entity as a polyline in mm: layer, colour, handle, points, closed."""
+    from itertools import islice
+
     from ezdxf import path as dxfpath
 
     pieces: list[dict] = []
@@ -133,7 +186,9 @@ def _pieces(doc, file: str, scale: float, tolerance: float) -> tuple[list[dict],
                 continue
             handle = insert["handle"] if insert is not None else e.dxf.get("handle", "?")
             if kind == "INSERT":
-                visit(e.virtual_entities(), insert or {"layer": layer, "handle": handle, "colour": _colour(e, doc, None)})
+                outer = insert or {"layer": layer, "handle": handle, "colour": _colour(e, doc, None)}
+                for copy in e.multi_insert():  # a MINSERT's every row and column; a plain INSERT once
+                    visit(copy.virtual_entities(), outer)
                 continue
             if kind not in OUTLINES:
                 skipped[kind] = skipped.get(kind, 0) + 1
@@ -143,13 +198,17 @@ def _pieces(doc, file: str, scale: float, tolerance: float) -> tuple[list[dict],
                 path = dxfpath.make_path(e)
             except Exception as exc:  # ezdxf refuses degenerate entities its own way
                 raise DrawingError(f"{where}: cannot follow its outline ({exc}): redraw it") from exc
-            pts = [(v.x * scale, v.y * scale, v.z * scale) for v in path.flattening(tolerance / scale)]
+            # its control points checked before it is flattened: a NaN or a point 1e300 mm out never ends
+            budget.place([(v.x * scale, v.y * scale, v.z * scale) for v in path.control_vertices()], where)
+            cap = int(budget.limits["vertices"] - budget.used) + 1
+            pts = [(v.x * scale, v.y * scale, v.z * scale) for v in islice(path.flattening(tolerance / scale), cap)]
+            budget.take(pts, where)
             if len(pts) < 2:
                 continue
             zs = [p[2] for p in pts]
             if max(zs) - min(zs) > tolerance:
                 raise DrawingError(
-                    f"{where} is not flat in the XY plane (z from {min(zs):.2f} to {max(zs):.2f} mm): "
+                    f"{where} is not flat in the XY plane (z from {fmt_num(min(zs), 2)} to {fmt_num(max(zs), 2)} mm): "
                     f"draw outlines in plan view (UCS World)"
                 )
             xy = [(x, y) for x, y, _ in pts]

@@ -23,6 +23,7 @@ from shapely.validation import explain_validity
 from ..errors import DrawingError, StackError, fmt_point
 from ..model.geometry import TOUCH, polygon_face, polygons
 from ..model.parts import StackWarning, place_of
+from ..process.limits import Limits, fmt_count, over
 
 GRID = 1e-6
 """Coordinates of imported regions are snapped to this grid (mm), as the model's are."""
@@ -64,6 +65,43 @@ class Item:
     where: str  # "layer 'base', element 'plate'" for messages
     order: int = 0
     extra: dict = field(default_factory=dict)
+
+
+class Budget:
+    """The points a drawing's outlines have used so far, against the ``vertices`` limit, and
+    each coordinate against ``coordinate_mm`` (a NaN or infinite one refused by name)."""
+
+    def __init__(self, limits: Limits, file: str) -> None:
+        self.limits, self.file, self.used = limits, file, 0
+
+    def take(self, points, where: str) -> None:
+        """Count ``points`` ((x, y) or (x, y, z), mm) and check each; DrawingError naming ``where``."""
+        import numpy as np
+
+        self.used += len(points)
+        self.limits.check("vertices", self.used, self.file, DrawingError,
+                          f"{fmt_count(self.used)} points of outlines (at {where.split(': ', 1)[-1]})")
+        self.place(points, where)
+
+    def place(self, points, where: str) -> None:
+        """DrawingError naming ``where`` unless every point is finite and within ``coordinate_mm``."""
+        import numpy as np
+
+        a = np.asarray(points, dtype=float).reshape(len(points), -1) if len(points) else np.zeros((0, 2))
+        far = self.limits["coordinate_mm"]
+        bad = ~(np.abs(a) <= far).all(axis=1)
+        if bad.any():
+            x, y = (float(v) for v in a[int(np.argmax(bad))][:2])
+            if not (np.isfinite(x) and np.isfinite(y)):
+                raise DrawingError(
+                    f"{where} has a point at {fmt_point(x, y)}, which is not a finite number: "
+                    f"correct the number in the file, or delete the element"
+                )
+            dist = max(abs(x), abs(y))
+            raise DrawingError(over(
+                "coordinate_mm", dist, far, where,
+                f"a point at {fmt_point(x, y)} lies {fmt_count(dist)} mm from the origin, which",
+            ) + "; or move the drawing near the origin, in mm")
 
 
 # -- contours into regions -------------------------------------------------------------
@@ -195,11 +233,17 @@ def paint(items: list[Item]) -> list[Item]:
     """Painter's order among items of the same span: a later item covers an earlier one
     (as the editor draws them). Items covered entirely are dropped with a warning."""
     out = []
-    covered: dict[tuple[int, int], object] = {}
-    for item in sorted(items, key=lambda it: it.order, reverse=True):
-        over = covered.get(item.span)
-        visible = item.region if over is None else _snap(item.region.difference(over))
-        covered[item.span] = item.region if over is None else unary_union([over, item.region])
+    # bottom first; of equal orders the one given first paints last, as before
+    items = [it for _, it in sorted(enumerate(items), key=lambda k_it: (k_it[1].order, -k_it[0]))]
+    regions = [it.region for it in items]
+    above: dict[int, list[int]] = {}
+    for i, j in _near_pairs(items):  # only later items whose boxes meet this one's can cover it
+        if items[i].span == items[j].span:
+            above.setdefault(i, []).append(j)
+    for i in reversed(range(len(items))):
+        item = items[i]
+        over = [regions[j] for j in above.get(i, ())]
+        visible = item.region if not over else _snap(item.region.difference(unary_union(over)))
         if visible.is_empty or visible.area <= TOUCH:
             warnings.warn(f"{item.where} is hidden behind later shapes: nothing of it is imported", StackWarning, stacklevel=3)
             continue
@@ -210,24 +254,19 @@ def paint(items: list[Item]) -> list[Item]:
 
 def check_overlaps(items: list[Item], what: str) -> None:
     """Items on shared sheets must not overlap (unless ``paint`` resolved them: same span)."""
-    for i, a in enumerate(items):
-        for b in items[i + 1 :]:
-            lo, hi = max(a.span[0], b.span[0]), min(a.span[1], b.span[1])
-            if lo > hi:
-                continue
-            if a.span == b.span and what == "svg":
-                continue
-            ba, bb = a.region.bounds, b.region.bounds
-            if ba[2] < bb[0] or bb[2] < ba[0] or ba[3] < bb[1] or bb[3] < ba[1]:
-                continue
-            shared = a.region.intersection(b.region)
-            if shared.area > TOUCH:
-                p = place_of(shared)
-                raise DrawingError(
-                    f"{a.where} ({span_text(a.span)}) and {b.where} ({span_text(b.span)}) overlap in sheet {lo} at "
-                    f"{fmt_point(p.x, p.y)} ({shared.area:.2f} mm^2): parts in one sheet must not share area; "
-                    f"cut one out of the other, or move it to another layer"
-                )
+    for i, j in _near_pairs(items):
+        a, b = items[i], items[j]
+        lo, hi = max(a.span[0], b.span[0]), min(a.span[1], b.span[1])
+        if lo > hi or (a.span == b.span and what == "svg"):
+            continue
+        shared = a.region.intersection(b.region)
+        if shared.area > TOUCH:
+            p = place_of(shared)
+            raise DrawingError(
+                f"{a.where} ({span_text(a.span)}) and {b.where} ({span_text(b.span)}) overlap in sheet {lo} at "
+                f"{fmt_point(p.x, p.y)} ({shared.area:.2f} mm^2): parts in one sheet must not share area; "
+                f"cut one out of the other, or move it to another layer"
+            )
 
 
 def build(items: list[Item], stack, *, sheets: int, thickness, size: tuple[float, float], name: str, prefix: str = ""):
@@ -247,7 +286,6 @@ def build(items: list[Item], stack, *, sheets: int, thickness, size: tuple[float
     _fits(items, stack)
     taken = {p.name for p in stack.parts}
     names = part_names([prefix + it.name for it in items], taken)
-    by_colour: dict[str, list[str]] = {}
     for item, part in zip(items, names):
         faces = [polygon_face(p) for p in polygons(item.region)]
         sketch = faces[0] if len(faces) == 1 else bd.Sketch(faces)
@@ -255,14 +293,20 @@ def build(items: list[Item], stack, *, sheets: int, thickness, size: tuple[float
             stack.extrude(sketch, sheets=item.span, name=part)
         except StackError as e:  # outside the work area, over a part already in the stack...
             raise type(e)(f"{item.where.split(':')[0]}: {e}") from e
-        by_colour.setdefault(item.colour, []).append(part)
-    groups = list(by_colour.values())
-    for i, a in enumerate(groups):
-        for b in groups[i + 1 :]:
-            for x in a:
-                for y in b:
-                    stack.loosen(x, y)
+    for i, j in _near_pairs(items):  # parts whose boxes do not meet cannot touch: no pair to loosen
+        if items[i].colour != items[j].colour:
+            stack.loosen(names[i], names[j])
     return stack
+
+
+def _near_pairs(items: list[Item]) -> list[tuple[int, int]]:
+    """(i, j), i < j, in order, of the items whose bounding boxes meet (an STRtree, so a
+    drawing of many items is not checked pair by pair)."""
+    from shapely import STRtree, box
+
+    boxes = [box(*it.region.bounds).buffer(TOUCH, join_style="mitre") for it in items]
+    tree = STRtree(boxes)
+    return [(i, int(j)) for i, b in enumerate(boxes) for j in sorted(tree.query(b)) if j > i]
 
 
 def _fits(items: list[Item], stack) -> None:

@@ -30,9 +30,11 @@ import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from ..errors import DrawingError, fmt_point
+from ..errors import DrawingError, fmt_num, fmt_point
 from ..model.parts import StackWarning
-from .shapes import Item, build, check_overlaps, check_ring, fill_region, nested_regions, paint, parse_sheets, span_text
+from ..process.limits import Limits, fmt_count
+from .shapes import (Budget, Item, build, check_overlaps, check_ring, fill_region, nested_regions, paint, parse_sheets,
+                     span_text)
 
 SVG_NS = "http://www.w3.org/2000/svg"
 INKSCAPE_NS = "http://www.inkscape.org/namespaces/inkscape"
@@ -42,9 +44,14 @@ _LENGTH = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(px|mm|
 _MM = {"px": PX, "mm": 1.0, "cm": 10.0, "in": 25.4, "pt": 25.4 / 72, "pc": 25.4 / 6, "q": 0.25}
 """mm per unit of a length (CSS units)."""
 _AUTO_ID = "stackcad-auto-"
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
+DRAWN = {"path": "d", "polyline": "points", "polygon": "points"}
+"""Elements whose points are listed in an attribute (counted before the drawing is parsed)."""
 
 
-def import_svg(path, stack=None, thickness=3.0, sheets_by: str = "layer", name: str | None = None):
+def import_svg(path, stack=None, thickness=3.0, sheets_by: str = "layer", name: str | None = None, *,
+               limits: dict | None = None):
     """Read an SVG drawing into a Stack (made, or ``stack`` added to), and return it.
 
     Args:
@@ -56,9 +63,12 @@ def import_svg(path, stack=None, thickness=3.0, sheets_by: str = "layer", name: 
             ``sheets N-M``) or ``"attribute"`` (``data-sheets`` on elements or groups).
         name: the new Stack's name (default: the file's stem); with ``stack``, a prefix for
             the part names.
+        limits: input limits raised for this file, e.g. ``{"svg_elements": 50_000}``
+            (``stackcad.process.limits``). Defaults to None: the limits in force.
 
     Raises:
-        DrawingError: the file, the layer and the element, and what to change.
+        DrawingError: the file, the layer and the element, and what to change; or the input
+        limit the file exceeds, its count and how to raise it.
     """
     import svgelements as se
 
@@ -66,17 +76,28 @@ def import_svg(path, stack=None, thickness=3.0, sheets_by: str = "layer", name: 
     file = path.name
     if sheets_by not in ("layer", "attribute"):
         raise DrawingError(f"{file}: sheets_by must be 'layer' or 'attribute', got {sheets_by!r}")
-    data, own, sizes = _read(path)
+    limits = Limits(limits)
+    data, own, sizes = _read(path, limits)
     try:
         svg = se.SVG.parse(io.BytesIO(data), reify=True, ppi=96)
     except Exception as e:  # svgelements raises whatever its parsers raise
         raise DrawingError(f"{file}: cannot read the SVG ({type(e).__name__}: {e}): save it again as plain SVG") from e
     if not (svg.width > 0 and svg.height > 0):
-        raise DrawingError(f"{file}: the page has no size ({svg.width:g} x {svg.height:g} px): set its width and height in mm")
+        raise DrawingError(
+            f"{file}: the page has no size ({fmt_num(svg.width, 1)} x {fmt_num(svg.height, 1)} px): set its width "
+            f"and height in mm"
+        )
     # the page in mm from the file's own lengths (svgelements rounds its mm to px factor)
     page = tuple(mm if mm is not None else px * PX for mm, px in zip(sizes, (svg.width, svg.height)))
     scale = (page[0] / svg.width, page[1] / svg.height)
     tolerance = stack.tolerance if stack is not None else 0.01
+    far = limits["coordinate_mm"]
+    if not all(0 < v <= far for v in page):
+        raise DrawingError(
+            f"{file}: the page is {fmt_num(page[0], 1)} x {fmt_num(page[1], 1)} mm, not a size a laser's bed has "
+            f"(finite, at most coordinate_mm = {fmt_count(far)}): set its width and height in mm"
+        )
+    budget = Budget(limits, file)
     found = _walk(svg, own, file, se)
     spans, sheets = _sheets(found, file, sheets_by)
     if stack is not None:
@@ -89,7 +110,7 @@ def import_svg(path, stack=None, thickness=3.0, sheets_by: str = "layer", name: 
                 )
     items, outlines = [], {}
     for order, (f, s) in enumerate(zip(found, spans)):
-        items.extend(_item(f, s, order, page[1], scale, tolerance, se, outlines))
+        items.extend(_item(f, s, order, page[1], scale, tolerance, se, outlines, budget))
     for (s, colour), rings in outlines.items():
         where = {owner: w for _, owner, w, _ in rings}
         orders = {owner: o for _, owner, _, o in rings}
@@ -109,13 +130,15 @@ def import_svg(path, stack=None, thickness=3.0, sheets_by: str = "layer", name: 
 # -- the file --------------------------------------------------------------------------
 
 
-def _read(path: Path) -> tuple[bytes, dict[str, dict], list[float | None]]:
+def _read(path: Path, limits: Limits) -> tuple[bytes, dict[str, dict], list[float | None]]:
     """The document with an id on every element (so svgelements' tree maps back to the
     elements' own attributes, which it merges with inherited ones), {id: own attributes},
-    and the page's width and height in mm (None where not given)."""
+    and the page's width and height in mm (None where not given); the input limits checked
+    on the XML tree, before svgelements expands it."""
     file = path.name
     if not path.is_file():
         raise DrawingError(f"{path}: no such file")
+    limits.file(path, DrawingError)
     try:
         tree = ET.parse(path)
     except ET.ParseError as e:
@@ -123,6 +146,7 @@ def _read(path: Path) -> tuple[bytes, dict[str, dict], list[float | None]]:
     root = tree.getroot()
     if root.tag != f"{{{SVG_NS}}}svg":
         raise DrawingError(f"{file}: the root element is <{root.tag}>, not <svg>: export the drawing as SVG")
+    _expanded(root, file, limits)
     sizes: list[float | None] = []
     for attr in ("width", "height"):
         value = root.get(attr)
@@ -151,6 +175,71 @@ def _read(path: Path) -> tuple[bytes, dict[str, dict], list[float | None]]:
             "sheets": el.get("data-sheets"),
         }
     return ET.tostring(root), own, sizes
+
+
+def _expanded(root, file: str, limits: Limits) -> None:
+    """DrawingError if the drawing, with every ``<use>`` expanded as svgelements will expand
+    it, is nested deeper than ``depth``, holds more elements than ``svg_elements`` or more
+    listed points than ``vertices``, or has a ``<use>`` that copies an element around itself.
+    Counted per element once (a "use bomb" of ten uses of ten uses... is counted, not built)."""
+    deepest = limits["depth"]
+    walk = [(root, 1)]
+    while walk:  # the tree's own depth first, without recursion (a tree thousands deep)
+        el, d = walk.pop()
+        if d > deepest:
+            raise DrawingError(_too_deep(file, el, d))
+        walk.extend((c, d + 1) for c in el)
+    ids: dict[str, object] = {}
+    for el in root.iter():
+        ids.setdefault(el.get("id"), el)
+    memo: dict[int, tuple[int, int, int]] = {}
+    inside: set[int] = set()
+
+    def count(el, depth: int) -> tuple[int, int, int]:
+        """(elements, points, levels) of ``el`` expanded; ``depth`` levels lie above it."""
+        key = id(el)
+        if key in inside:
+            raise DrawingError(
+                f"{file}: <use> refers to element {_name(el)}, which holds that <use> itself: an endless copy; "
+                f"point the <use> at another element"
+            )
+        if key not in memo:
+            if depth > deepest:
+                raise DrawingError(_too_deep(file, el, depth))
+            inside.add(key)
+            tag = el.tag.rsplit("}", 1)[-1] if isinstance(el.tag, str) else ""
+            n, pts, levels = 1, len(_NUMBER.findall(el.get(DRAWN[tag], ""))) // 2 if tag in DRAWN else 4, 0
+            kids = list(el)
+            if tag == "use":
+                target = ids.get((el.get("href") or el.get(XLINK_HREF) or "").lstrip("#"))
+                kids += [target] if target is not None else []
+            for kid in kids:
+                kn, kp, kl = count(kid, depth + 1)
+                n, pts, levels = n + kn, pts + kp, max(levels, kl)
+            inside.discard(key)
+            memo[key] = (n, pts, levels + 1)
+        n, pts, levels = memo[key]
+        if depth + levels - 1 > deepest:
+            raise DrawingError(_too_deep(file, el, depth + levels - 1))
+        return memo[key]
+
+    n, pts, _ = count(root, 1)
+    limits.check("svg_elements", n, file, DrawingError, f"{fmt_count(n)} SVG elements (each <use> counted as what it copies)")
+    limits.check("vertices", pts, file, DrawingError, f"{fmt_count(pts)} points of outlines")
+
+
+def _name(el) -> str:
+    tag = el.tag.rsplit("}", 1)[-1] if isinstance(el.tag, str) else "?"
+    return f"<{tag} id='{el.get('id')}'>" if el.get("id") else f"<{tag}>"
+
+
+def _too_deep(file: str, el, depth: int) -> str:
+    limit = "depth"
+    return (
+        f"{file}: {_name(el)} lies {depth} levels deep (groups, layers and <use> copies), over the input limit "
+        f"{limit}: ungroup the drawing (Inkscape: Object > Ungroup), or raise the limit with limits={{'depth': {depth}}} "
+        f"(stackcad build/verify --limit depth={depth})"
+    )
 
 
 def _walk(svg, own: dict, file: str, se) -> list[dict]:
@@ -235,7 +324,8 @@ def _sheets(found: list[dict], file: str, sheets_by: str) -> tuple[list[tuple[in
 # -- shapes ------------------------------------------------------------------------------
 
 
-def _item(f: dict, span, order: int, page_height: float, scale, tolerance: float, se, outlines: dict) -> list[Item]:
+def _item(f: dict, span, order: int, page_height: float, scale, tolerance: float, se, outlines: dict,
+          budget: Budget) -> list[Item]:
     """A filled shape's Item; an unfilled one's rings go to ``outlines`` by (span, colour)."""
     e, where = f["element"], f["where"]
     fill = getattr(e, "fill", None)
@@ -246,7 +336,8 @@ def _item(f: dict, span, order: int, page_height: float, scale, tolerance: float
         warnings.warn(f"{where} has neither fill nor stroke (it is invisible): not imported", StackWarning, stacklevel=4)
         return []
     rings = []
-    for points, closed in _subpaths(e, page_height, scale, tolerance, se):
+    for points, closed in _subpaths(e, page_height, scale, tolerance, se, budget, where):
+        budget.take(points, where)
         if not closed and not filled:
             a, b = points[0], points[-1]
             raise DrawingError(
@@ -266,11 +357,17 @@ def _item(f: dict, span, order: int, page_height: float, scale, tolerance: float
     return []
 
 
-def _subpaths(e, page_height: float, scale: tuple[float, float], tolerance: float, se):
-    """(points in mm with y up, closed) for each subpath of a shape, curves within ``tolerance``."""
+def _subpaths(e, page_height: float, scale: tuple[float, float], tolerance: float, se, budget: Budget, where: str):
+    """(points in mm with y up, closed) for each subpath of a shape, curves within ``tolerance``;
+    the shape's box checked against the coordinate limit first, and the points counted as
+    the curves are flattened (so neither a far point nor a fine curve runs on)."""
     sx, sy = scale
     tol = tolerance / max(sx, sy)
     path = se.Path(e)
+    box = path.bbox(transformed=True)
+    if box is not None:
+        budget.place([(box[0] * sx, box[1] * sy), (box[2] * sx, box[3] * sy)], where)
+    cap = budget.limits["vertices"] - budget.used
     for sub in path.as_subpaths():
         pts, closed = [], False
         for seg in se.Path(sub).segments():
@@ -284,6 +381,8 @@ def _subpaths(e, page_height: float, scale: tuple[float, float], tolerance: floa
                 pts.append(seg.end)
             elif seg.end is not None:
                 pts.extend(_flatten(seg, tol))
+            if len(pts) > cap:
+                budget.take(pts, where)
         if len(pts) < 2:
             continue
         mm = [(p.x * sx, page_height - p.y * sy) for p in pts]

@@ -162,10 +162,11 @@ class Job:
         return text
 
     @classmethod
-    def from_dict(cls, d: dict, source: str = "job.json") -> "Job":
-        """A job from a parsed job.json document, checked first (``check_job``): a
-        JobFormatError names the key path (``ops[12].points[3]``) and what is wrong."""
-        check_job(d, source)
+    def from_dict(cls, d: dict, source: str = "job.json", limits: dict | None = None) -> "Job":
+        """A job from a parsed job.json document, checked first (``check_job``, within the
+        input ``limits``): a JobFormatError names the key path (``ops[12].points[3]``) and what
+        is wrong."""
+        check_job(d, source, limits)
         wa = d["work_area"]
         regions: dict[int, list[Region]] = {}
         for r in d["regions"]:
@@ -198,26 +199,49 @@ class Job:
         )
 
     @classmethod
-    def from_json(cls, source: str | Path) -> "Job":
+    def from_json(cls, source: str | Path, limits: dict | None = None) -> "Job":
         """Read a job from JSON text or from a path to a ``job.json`` file.
 
+        Args:
+            source: the JSON text, or the file's path.
+            limits: input limits raised for this file, e.g. ``{"ops": 200_000}``
+                (``stackcad.process.limits``). Defaults to None: the limits in force.
+
         Raises:
-            JobFormatError: the file cannot be read, is not JSON (a truncated file), or is
-                not a job (the message names the file, the key path and what is wrong).
+            JobFormatError: the file cannot be read, is not JSON (a truncated file), is over
+                an input limit (named, with how to raise it), or is not a job (the message
+                names the file, the key path and what is wrong).
         """
+        from ..process.limits import Limits
+
+        limits = Limits(limits)
         text = str(source)
         name = "job.json"
         if not text.lstrip().startswith("{"):
             name = str(source)
             try:
+                if Path(source).is_file():
+                    limits.file(Path(source), JobFormatError)
                 text = Path(source).read_text(encoding="utf-8")
             except FileNotFoundError:
                 raise JobFormatError(f"job file {name} does not exist") from None
             except (OSError, UnicodeDecodeError) as e:
                 why = e.strerror.lower() if isinstance(e, OSError) and e.strerror else str(e)
                 raise JobFormatError(f"cannot read {name}: {why}") from None
+        limits.check("file_mb", len(text) / 1e6, name, JobFormatError, f"{len(text) / 1e6:.1f} MB of JSON")
         try:
-            d = json.loads(text)
+            d = json.loads(text, parse_int=_whole)
+        except _LongNumber as e:
+            raise JobFormatError(
+                f"{name}: line {_line(text, text.find(e.digits))}: a whole number of {len(e.digits):,} digits: job.json "
+                f"holds mm and counts, never that long: write it again with stackcad (job.to_json, or stackcad build -o)"
+            ) from None
+        except RecursionError:
+            raise JobFormatError(
+                f"{name}: line {_line(text, _too_deep(text, limits['depth']))}: arrays and objects nested more than "
+                f"{limits['depth']:g} deep (the input limit depth): write it again with stackcad (job.to_json, or "
+                f"stackcad build -o)"
+            ) from None
         except json.JSONDecodeError as e:
             ends = not text.rstrip().endswith("}") or e.pos >= len(text.rstrip()) - 1
             cut = " (the file ends early: truncated?)" if ends else ""
@@ -225,7 +249,7 @@ class Job:
                 f"{name}: not valid JSON at line {e.lineno}, column {e.colno}: {e.msg}{cut}: "
                 f"write it again with stackcad (job.to_json, or stackcad build -o)"
             ) from None
-        return cls.from_dict(d, name)
+        return cls.from_dict(d, name, limits)
 
     # -- laser files (stackcad.job.pens, stackcad.export) ----------------------------
     def pen_plan(self, machine=None, material=None) -> list:
@@ -289,6 +313,39 @@ class Job:
         from ..preview import show
 
         show(self, toolpaths=toolpaths, **viewer)
+
+
+class _LongNumber(ValueError):
+    def __init__(self, digits: str) -> None:
+        super().__init__(f"{len(digits)} digits")
+        self.digits = digits
+
+
+def _whole(digits: str) -> int:
+    """A JSON integer; a long one refused before Python converts it (quadratic, and refused past 4,300 digits)."""
+    if len(digits.lstrip("-")) > 30:
+        raise _LongNumber(digits)
+    return int(digits)
+
+
+def _line(text: str, pos: int) -> int:
+    return text.count("\n", 0, max(pos, 0)) + 1
+
+
+def _too_deep(text: str, deepest: float) -> int:
+    """Where JSON ``text`` first nests deeper than ``deepest`` (strings skipped), -1 if nowhere."""
+    import re
+
+    depth = 0
+    for m in re.finditer(r'"(?:[^"\\]|\\.)*"|[\[\]{}]', text):
+        c = m.group()
+        if c in ("[", "{"):
+            depth += 1
+            if depth > deepest:
+                return m.start()
+        elif c in ("]", "}"):
+            depth -= 1
+    return -1
 
 
 def _ring(coords) -> list[list[float]]:

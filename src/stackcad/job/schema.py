@@ -9,8 +9,9 @@ from __future__ import annotations
 import math
 from dataclasses import fields
 
-from ..errors import JobFormatError
+from ..errors import JobFormatError, fmt_num
 from ..process.constants import Process
+from ..process.limits import Limits, fmt_count
 from ..process.ops import KINDS
 
 FORMAT = "stackcad.job"
@@ -18,14 +19,15 @@ VERSION = 1
 
 
 _LIMIT_MM = 1e6
-"""Largest coordinate or length (mm) a job may hold: anything larger is no design."""
+"""Largest process number a job may hold (coordinates: the ``coordinate_mm`` input limit)."""
 
 
 class _Reader:
     """Checks one job.json document, key by key; each error names the key path."""
 
-    def __init__(self, source: str) -> None:
+    def __init__(self, source: str, far: float = _LIMIT_MM) -> None:
         self.source = source
+        self.far = far
 
     def fail(self, path: str, problem: str) -> JobFormatError:
         return JobFormatError(f"{self.source}: {path or 'the file'} {problem}")
@@ -54,14 +56,18 @@ class _Reader:
             raise self.fail(path, f"must be one of {', '.join(map(repr, choices))}, got {v!r}")
         return v
 
-    def num(self, v, path: str, low: float = -_LIMIT_MM, high: float = _LIMIT_MM, above: float | None = None) -> float:
+    def num(self, v, path: str, low: float | None = None, high: float | None = None,
+            above: float | None = None) -> float:
+        """``v`` as a float: a finite number within [low, high] (default: +-``coordinate_mm``)."""
+        low = -self.far if low is None else low
+        high = self.far if high is None else high
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise self.fail(path, f"must be a number, got {_kind(v)}")
         if not math.isfinite(v):
             raise self.fail(path, f"must be a finite number, got {v}")
         if (above is not None and not v > above) or v < low or v > high:
             low_text = f"above {above:g}" if above is not None else f"at least {low:g}"
-            raise self.fail(path, f"must be a number {low_text} and at most {high:g}, got {v:g}")
+            raise self.fail(path, f"must be a number {low_text} and at most {high:g}, got {fmt_num(v)}")
         return float(v)
 
     def int_(self, v, path: str, among=None, what: str = "") -> int:
@@ -103,11 +109,14 @@ class _Reader:
                 self.finite_everywhere(x, f"{path}[{i}]")
 
 
-def check_job(d, source: str = "job.json") -> None:
+def check_job(d, source: str = "job.json", limits: dict | Limits | None = None) -> None:
     """Raise JobFormatError, naming the key path and what is wrong, unless ``d`` is a job.json
-    document this stackcad reads (docs/job.schema.json, docs/job-format.md)."""
-    r = _Reader(source)
+    document this stackcad reads (docs/job.schema.json, docs/job-format.md) within the input
+    limits (``ops``, ``vertices``, ``depth`` of provenance and extras, ``coordinate_mm``)."""
+    limits = limits if isinstance(limits, Limits) else Limits(limits)
+    r = _Reader(source, limits["coordinate_mm"])
     r.obj(d, "")
+    _check_size(d, source, limits)
     if d.get("format") != FORMAT:
         raise JobFormatError(f"{source}: not a stackcad job: format is {d.get('format')!r}, expected {FORMAT!r}")
     version = r.int_(d.get("version", 1), "version")
@@ -215,6 +224,34 @@ def check_job(d, source: str = "job.json") -> None:
         r.points(op["points"], p + ".points", 2)
         for k, s in enumerate(r.arr(op.get("declared_severs", []), p + ".declared_severs")):
             r.int_(s, f"{p}.declared_severs[{k}]", sheet_ids, "sheet")
+
+
+def _check_size(d: dict, source: str, limits: Limits) -> None:
+    """The counts the input limits bound, before any op or point is checked one by one."""
+
+    def listed(v) -> list:
+        return v if isinstance(v, list) else []
+
+    ops = listed(d.get("ops"))
+    limits.check("ops", len(ops), source, JobFormatError, f"{fmt_count(len(ops))} ops")
+    points = sum(len(listed(op.get("points"))) for op in ops if isinstance(op, dict))
+    for reg in listed(d.get("regions")):
+        if isinstance(reg, dict):
+            points += len(listed(reg.get("exterior"))) + sum(len(listed(h)) for h in listed(reg.get("holes")))
+    limits.check("vertices", points, source, JobFormatError, f"{fmt_count(points)} points (ops and regions)")
+    for key in ("provenance", "extras"):  # free-form: checked by walking it, so its depth is bounded first
+        walk, deepest = [(d.get(key), 1)], limits["depth"]
+        while walk:
+            v, depth = walk.pop()
+            if depth > deepest:
+                raise JobFormatError(
+                    f"{source}: {key} is nested more than {fmt_count(deepest)} levels deep, over the input limit "
+                    f"depth: write the job again with stackcad (job.to_json, or stackcad build -o)"
+                )
+            if isinstance(v, dict):
+                walk.extend((x, depth + 1) for x in v.values())
+            elif isinstance(v, list):
+                walk.extend((x, depth + 1) for x in v)
 
 
 def _check_piece(r: _Reader, piece, path: str, sheet_ids: set[int]) -> None:
