@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 import math
+import re
 import warnings
 from pathlib import Path
 
@@ -25,7 +26,7 @@ from shapely.affinity import translate
 
 from ..errors import DrawingError, fmt_num, fmt_point
 from ..model.parts import StackWarning
-from ..process.limits import Limits, fmt_count
+from ..process.limits import Limits, fmt_count, how
 from .shapes import (MARGIN, Budget, Item, build, check_overlaps, check_ring, nested_regions, parse_sheets, span_text,
                      work_area)
 
@@ -35,6 +36,15 @@ MM_PER_UNIT = {
 }
 """mm per drawing unit, by $INSUNITS code (0, unitless, is taken as mm)."""
 OUTLINES = ("LWPOLYLINE", "POLYLINE", "CIRCLE", "ARC", "LINE", "ELLIPSE", "SPLINE")
+REQUIRED = {
+    "CIRCLE": (("center", 10), ("radius", 40)),
+    "ARC": (("center", 10), ("radius", 40), ("start_angle", 50), ("end_angle", 51)),
+    "LINE": (("start", 10), ("end", 11)),
+    "ELLIPSE": (("center", 10), ("major_axis", 11), ("ratio", 40)),
+    "INSERT": (("name", 2), ("insert", 10)),
+}
+"""Entity -> the (attribute, group code) it cannot be drawn without: ezdxf fills a missing one
+with a default (a circle at (0, 0), of radius 1), which would cut the wrong part."""
 
 
 def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, name: str | None = None,
@@ -66,10 +76,12 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
         raise DrawingError(f"{path}: no such file")
     limits = Limits(limits)
     limits.file(path, DrawingError)
+    _records(path, file, limits)
     try:
         doc = ezdxf.readfile(str(path))
     except (OSError, ezdxf.DXFError) as e:
-        raise DrawingError(f"{file}: not readable as DXF ({type(e).__name__}: {e}): save it again as DXF") from e
+        why = " ".join(str(e).split())
+        raise DrawingError(f"{file}: not readable as DXF ({type(e).__name__}: {why}): save it again as DXF") from e
     code = int(doc.header.get("$INSUNITS", 0) or 0)
     if code not in MM_PER_UNIT:
         from ezdxf.units import decode
@@ -121,6 +133,26 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
     return build(items, stack, sheets=sheets, thickness=thickness, size=size, name=name or path.stem, prefix=prefix)
 
 
+_RECORD = re.compile(rb"(?m)^ *0\r?\n[A-Z_]")
+"""A record of a DXF file: group code 0 and the record's type (a value line is never followed
+by a type, so a value of 0 is not counted)."""
+OVERHEAD = 10_000
+"""Records a file holds besides its entities: tables, block headers, objects (a new drawing has some 200)."""
+
+
+def _records(path: Path, file: str, limits: Limits) -> None:
+    """DrawingError if the file holds more records than ``dxf_entities`` allows (plus the
+    tables' and objects' ``OVERHEAD``), counted in the text before ezdxf reads it (which takes
+    about a minute and gigabytes for a million entities)."""
+    data = path.read_bytes()
+    if data.startswith(b"AutoCAD Binary DXF"):
+        return
+    n = sum(1 for _ in _RECORD.finditer(data))
+    limit = limits["dxf_entities"]
+    if n > limit + OVERHEAD:
+        limits.check("dxf_entities", n - OVERHEAD, file, DrawingError, f"{fmt_count(n)} records (entities, tables, objects)")
+
+
 def _copies(insert) -> int:
     """How many copies of its block an INSERT places: rows x columns of a MINSERT array, else 1."""
     return max(1, int(insert.dxf.get("row_count", 1) or 1)) * max(1, int(insert.dxf.get("column_count", 1) or 1))
@@ -133,10 +165,12 @@ def _expanded(doc, file: str, limits: Limits) -> None:
     once, so a "block bomb" (blocks inserting each other in a fan) is counted, not built."""
     deepest = limits["depth"]
     memo: dict[str, int] = {}
+    lines: dict[str, int] = {}
 
     def count(entities, chain: tuple[str, ...]) -> int:
         n = 0
         for e in entities:
+            _complete(e, file, lines)
             if e.dxftype() != "INSERT":
                 n += 1
                 continue
@@ -150,8 +184,7 @@ def _expanded(doc, file: str, limits: Limits) -> None:
             if len(chain) + 1 > deepest:
                 raise DrawingError(
                     f"{file}: blocks are inserted {len(chain) + 1} deep (" + " > ".join(chain + (block,)) + "), over "
-                    f"the input limit depth = {fmt_count(deepest)}: explode the nested blocks, or raise the limit "
-                    f"with limits={{'depth': {len(chain) + 1}}} (stackcad build/verify --limit depth={len(chain) + 1})"
+                    f"the input limit depth = {fmt_count(deepest)}: explode the nested blocks, or {how('depth', len(chain) + 1)}"
                 )
             if block not in memo:
                 content = doc.blocks.get(block)
@@ -162,6 +195,42 @@ def _expanded(doc, file: str, limits: Limits) -> None:
     n = count(doc.modelspace(), ())
     limits.check("dxf_entities", n, file, DrawingError,
                  f"{fmt_count(n)} entities in the model space (each block insert counted as what it copies)")
+
+
+def _complete(e, file: str, lines: dict) -> None:
+    """DrawingError naming the entity's handle and line if a group code it needs is missing
+    (``lines``: handle -> line, filled from the file on the first error)."""
+    kind = e.dxftype()
+    missing = [f"{name} (group code {code})" for name, code in REQUIRED.get(kind, ()) if not e.dxf.hasattr(name)]
+    if kind in ("LWPOLYLINE", "POLYLINE") and not len(list(e.vertices() if kind == "POLYLINE" else e.get_points())):
+        missing.append("its vertices (group codes 10, 20)")
+    if kind == "SPLINE" and not (e.control_point_count() or e.fit_point_count()):
+        missing.append("its control or fit points (group codes 10, 11)")
+    if missing:
+        handle = e.dxf.get("handle", "?")
+        line = _line_of(e.doc, handle, lines)
+        raise DrawingError(
+            f"{file}: {kind} {handle}" + (f" (line {line})" if line else "") + f" lacks {', '.join(missing)}: the "
+            f"file is damaged or was written wrongly; redraw the entity, or save the drawing again from its CAD program"
+        )
+
+
+def _line_of(doc, handle: str, lines: dict) -> int | None:
+    """The line of the DXF file where the entity with ``handle`` starts (its ``0`` tag), or None."""
+    path = getattr(doc, "filename", None)
+    if not lines and path:
+        try:
+            text = Path(path).read_text(encoding="utf-8", errors="replace").splitlines()
+        except OSError:
+            return None
+        start = 0
+        for i in range(0, len(text) - 1, 2):
+            code = text[i].strip()
+            if code == "0":
+                start = i + 1
+            elif code == "5":
+                lines.setdefault(text[i + 1].strip(), start)
+    return lines.get(handle)
 
 
 def _pieces(doc, file: str, scale: float, tolerance: float, budget: Budget) -> tuple[list[dict], dict[str, int]]:
@@ -186,9 +255,10 @@ def _pieces(doc, file: str, scale: float, tolerance: float, budget: Budget) -> t
                 continue
             handle = insert["handle"] if insert is not None else e.dxf.get("handle", "?")
             if kind == "INSERT":
-                outer = insert or {"layer": layer, "handle": handle, "colour": _colour(e, doc, None)}
-                for copy in e.multi_insert():  # a MINSERT's every row and column; a plain INSERT once
-                    visit(copy.virtual_entities(), outer)
+                copies = list(e.multi_insert())  # a MINSERT's every row and column; a plain INSERT once
+                for k, copy in enumerate(copies):  # each copy of a top-level array is a part of its own
+                    own = f"{handle}.{k + 1}" if len(copies) > 1 and insert is None else handle
+                    visit(copy.virtual_entities(), insert or {"layer": layer, "handle": own, "colour": _colour(e, doc, None)})
                 continue
             if kind not in OUTLINES:
                 skipped[kind] = skipped.get(kind, 0) + 1

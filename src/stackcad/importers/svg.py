@@ -32,7 +32,7 @@ from pathlib import Path
 
 from ..errors import DrawingError, fmt_num, fmt_point
 from ..model.parts import StackWarning
-from ..process.limits import Limits, fmt_count
+from ..process.limits import Limits, fmt_count, how
 from .shapes import (Budget, Item, build, check_overlaps, check_ring, fill_region, nested_regions, paint, parse_sheets,
                      span_text)
 
@@ -183,12 +183,13 @@ def _expanded(root, file: str, limits: Limits) -> None:
     listed points than ``vertices``, or has a ``<use>`` that copies an element around itself.
     Counted per element once (a "use bomb" of ten uses of ten uses... is counted, not built)."""
     deepest = limits["depth"]
-    walk = [(root, 1)]
+    walk, worst = [(root, 1)], (0, root)
     while walk:  # the tree's own depth first, without recursion (a tree thousands deep)
         el, d = walk.pop()
-        if d > deepest:
-            raise DrawingError(_too_deep(file, el, d))
+        worst = max(worst, (d, el), key=lambda w: w[0])
         walk.extend((c, d + 1) for c in el)
+    if worst[0] > deepest:
+        raise DrawingError(_too_deep(file, worst[1], worst[0], deepest))
     ids: dict[str, object] = {}
     for el in root.iter():
         ids.setdefault(el.get("id"), el)
@@ -205,7 +206,7 @@ def _expanded(root, file: str, limits: Limits) -> None:
             )
         if key not in memo:
             if depth > deepest:
-                raise DrawingError(_too_deep(file, el, depth))
+                raise DrawingError(_too_deep(file, el, depth, deepest))
             inside.add(key)
             tag = el.tag.rsplit("}", 1)[-1] if isinstance(el.tag, str) else ""
             n, pts, levels = 1, len(_NUMBER.findall(el.get(DRAWN[tag], ""))) // 2 if tag in DRAWN else 4, 0
@@ -220,7 +221,7 @@ def _expanded(root, file: str, limits: Limits) -> None:
             memo[key] = (n, pts, levels + 1)
         n, pts, levels = memo[key]
         if depth + levels - 1 > deepest:
-            raise DrawingError(_too_deep(file, el, depth + levels - 1))
+            raise DrawingError(_too_deep(file, el, depth + levels - 1, deepest))
         return memo[key]
 
     n, pts, _ = count(root, 1)
@@ -233,12 +234,10 @@ def _name(el) -> str:
     return f"<{tag} id='{el.get('id')}'>" if el.get("id") else f"<{tag}>"
 
 
-def _too_deep(file: str, el, depth: int) -> str:
-    limit = "depth"
+def _too_deep(file: str, el, depth: int, limit: float) -> str:
     return (
         f"{file}: {_name(el)} lies {depth} levels deep (groups, layers and <use> copies), over the input limit "
-        f"{limit}: ungroup the drawing (Inkscape: Object > Ungroup), or raise the limit with limits={{'depth': {depth}}} "
-        f"(stackcad build/verify --limit depth={depth})"
+        f"depth = {fmt_count(limit)}: ungroup the drawing (Inkscape: Object > Ungroup), or {how('depth', depth)}"
     )
 
 

@@ -11,7 +11,7 @@ from dataclasses import fields
 
 from ..errors import JobFormatError, fmt_num
 from ..process.constants import Process
-from ..process.limits import Limits, fmt_count
+from ..process.limits import Limits, fmt_count, how
 from ..process.ops import KINDS
 
 FORMAT = "stackcad.job"
@@ -246,12 +246,24 @@ def _check_size(d: dict, source: str, limits: Limits) -> None:
             if depth > deepest:
                 raise JobFormatError(
                     f"{source}: {key} is nested more than {fmt_count(deepest)} levels deep, over the input limit "
-                    f"depth: write the job again with stackcad (job.to_json, or stackcad build -o)"
+                    f"depth: write the job again with stackcad (job.to_json, or stackcad build -o), or "
+                    + how("depth", _depth(d.get(key)))
                 )
             if isinstance(v, dict):
                 walk.extend((x, depth + 1) for x in v.values())
             elif isinstance(v, list):
                 walk.extend((x, depth + 1) for x in v)
+
+
+def _depth(v) -> int:
+    """Levels of nesting of ``v`` (an array or object counts one), without recursion."""
+    walk, deepest = [(v, 1)], 0
+    while walk:
+        x, depth = walk.pop()
+        if isinstance(x, (dict, list)):
+            deepest = max(deepest, depth)
+            walk.extend((y, depth + 1) for y in (x.values() if isinstance(x, dict) else x))
+    return deepest
 
 
 def _check_piece(r: _Reader, piece, path: str, sheet_ids: set[int]) -> None:

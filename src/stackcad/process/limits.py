@@ -119,11 +119,13 @@ class Limits:
 def over(name: str, count: float, limit: float, where: str, what: str | None = None) -> str:
     """The message of a limit exceeded: where, what, the limit, and how to raise it."""
     shown = what or f"{fmt_count(count)} {MEANING[name].split(',')[0]}"
-    need = fmt_count(math.ceil(count)) if name != "file_mb" else f"{math.ceil(count)}"
-    return (
-        f"{where}: {shown} is over the input limit {name} = {fmt_count(limit)}: if the file is meant to be "
-        f"this large, raise the limit with limits={{{name!r}: {need}}} (stackcad build/verify --limit {name}={need})"
-    )
+    return f"{where}: {shown} is over the input limit {name} = {fmt_count(limit)}: if the file is meant to be this large, " + how(name, count)
+
+
+def how(name: str, count: float) -> str:
+    """How to raise limit ``name`` to ``count``: the keyword and the command line's option."""
+    need = str(math.ceil(count)) if abs(count) < 1e15 else f"{count:.3g}"
+    return f"raise the limit with limits={{{name!r}: {need}}} (stackcad build/verify --limit {name}={need})"
 
 
 def fmt_count(v: float) -> str:
