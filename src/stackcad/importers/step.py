@@ -12,9 +12,14 @@ sheets are refused with the stack's own located errors.
 
 from __future__ import annotations
 
+import hashlib
+import re
+import subprocess
+import sys
 from pathlib import Path
 
 from ..errors import DrawingError, StackError
+from ..process.limits import Limits
 from .shapes import MARGIN, part_names, work_area
 
 
@@ -43,10 +48,7 @@ def import_step(path, stack=None, thickness: float | None = None, *, name: str |
     file = path.name
     if not path.is_file():
         raise DrawingError(f"{path}: no such file")
-    try:
-        shape = bd.import_step(str(path))
-    except Exception as e:  # OCP reports a bad file as a generic failure
-        raise DrawingError(f"{file}: not readable as STEP ({type(e).__name__}: {e}): export it again as STEP (AP214)") from e
+    shape = read_step(path)
     leaves = _leaves(shape)
     if not leaves:
         raise DrawingError(f"{file}: no solids in the file: export the parts as solids, not surfaces or meshes")
@@ -72,6 +74,78 @@ def import_step(path, stack=None, thickness: float | None = None, *, name: str |
     except StackError as e:
         raise type(e)(f"{file}: {e}") from e
     return stack
+
+
+_PROBE = """
+import sys
+from OCP.IFSelect import IFSelect_RetDone
+from OCP.STEPCAFControl import STEPCAFControl_Reader
+from OCP.TCollection import TCollection_ExtendedString
+from OCP.TDocStd import TDocStd_Document
+reader = STEPCAFControl_Reader()
+reader.SetNameMode(True)
+reader.SetColorMode(True)
+reader.SetLayerMode(True)
+if reader.ReadFile(sys.argv[1]) != IFSelect_RetDone or reader.Reader().NbRootsForTransfer() == 0:
+    sys.exit(3)
+reader.Transfer(TDocStd_Document(TCollection_ExtendedString("XCAF")))
+"""
+"""Run in a child process: exit 3 if OCCT cannot parse the file, else transfer it as
+build123d's ``import_step`` does (where a broken file crashes), without loading build123d."""
+NOT_STEP = 3
+_READ: dict[str, subprocess.CompletedProcess] = {}
+"""The files (by content) a child has read without trouble in this process: read once."""
+
+
+def read_step(path: Path, limits: dict | None = None):
+    """The shapes of a STEP file (build123d's ``import_step``: labels and colours kept), read
+    here only after a child process of this interpreter has read it whole: OCCT's reader can
+    crash the process on a broken file (an entity that refers to itself: SIGSEGV), and in the
+    child that becomes a DrawingError naming the file. A file that is no STEP, or is cut
+    short, is refused as "not readable STEP" with the reader's first complaint and its line.
+    """
+    import build123d as bd
+
+    file = path.name
+    Limits(limits).file(path, DrawingError)
+    with path.open("rb") as f:
+        head = f.read(64)
+        f.seek(0, 2)
+        f.seek(max(0, f.tell() - 256))
+        tail = f.read()
+    fix = "export it again as STEP (AP214)"
+    if not head.lstrip().upper().startswith(b"ISO-10303-21"):
+        raise DrawingError(f"{file}: not readable STEP: it does not begin with ISO-10303-21; (not a STEP file): {fix}")
+    if b"END-ISO-10303-21" not in tail.upper():
+        raise DrawingError(f"{file}: not readable STEP: it ends before END-ISO-10303-21; (cut short?): {fix}")
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    child = _READ.get(digest) or subprocess.run(
+        [sys.executable, "-c", _PROBE, str(path)], capture_output=True, text=True, errors="replace"
+    )
+    if child.returncode == 0:
+        _READ[digest] = child
+    said = re.search(r"Line\s*(\d+)\s*:\s*([^*\n]+)", child.stdout + child.stderr)
+    where = f" (line {said.group(1)}: {said.group(2).strip()})" if said else ""
+    if child.returncode == NOT_STEP:
+        raise DrawingError(f"{file}: not readable STEP{where}: {fix}")
+    if child.returncode < 0:
+        import signal
+
+        try:
+            sig = signal.Signals(-child.returncode).name
+        except ValueError:
+            sig = f"signal {-child.returncode}"
+        raise DrawingError(
+            f"{file}: OCCT's STEP reader crashed reading this file ({sig}): the file is damaged (an entity that "
+            f"refers to itself?); {fix}"
+        )
+    if child.returncode != 0:
+        last = (child.stderr.strip().splitlines() or ["no message"])[-1]
+        raise DrawingError(f"{file}: not readable STEP ({last[:200]}){where}: {fix}")
+    try:
+        return bd.import_step(str(path))
+    except Exception as e:  # OCP reports a bad file as a generic failure
+        raise DrawingError(f"{file}: not readable STEP ({type(e).__name__}: {e}): {fix}") from e
 
 
 UNNAMED = {"COMPOUND", "SOLID", "SHELL", "COMPSOLID"}
