@@ -52,6 +52,9 @@ from .base import (
 MARGIN = 0.05
 """mm the flanks' normal gap exceeds the kerf, so the two gears' cuts never touch."""
 MIN_TEETH = 6
+MAX_TEETH = 120
+"""The most teeth a gear takes: 150 build in a few seconds; from about 180 bd_warehouse's involute
+plan fails (disconnected edges), and past that the teeth are finer than a kerf at any size that fits."""
 MIN_WALL = 1.5
 """mm of material a bore leaves below the tooth roots."""
 FRAME_GAP = 1.0
@@ -193,7 +196,8 @@ def check_gear(module: float, teeth: int, pressure_angle: float, master: str) ->
     """(module, teeth, pressure_angle) checked, or ParameterError naming the parameter."""
     return (
         positive("module", module, master),
-        whole("teeth", teeth, MIN_TEETH, master, f"an involute gear needs at least {MIN_TEETH} teeth to run"),
+        whole("teeth", teeth, MIN_TEETH, master, f"an involute gear needs at least {MIN_TEETH} teeth to run",
+              maximum=MAX_TEETH),
         between("pressure_angle", pressure_angle, 10, 30, master, "use 20 (standard) or 14.5", unit="degrees"),
     )
 

@@ -50,6 +50,9 @@ from .gears import (
     min_backlash,
 )
 
+MAX_RACK_TEETH = 60
+"""The most teeth a rack takes: 50 build in about five seconds, 100 in over ten (bd_warehouse's rack
+is a boolean per tooth)."""
 GUIDE_INSET = 1.0
 """mm the guide's rail and cover stop short of each end of the rack (in its designed place)."""
 
@@ -79,7 +82,7 @@ class RackPlan:
         from build123d import Pos
 
         self.module, _, self.pressure_angle = check_gear(module, 6, pressure_angle, master)
-        self.teeth = whole("rack_teeth", teeth, 2, master, "a rack needs at least 2 teeth")
+        self.teeth = whole("rack_teeth", teeth, 2, master, "a rack needs at least 2 teeth", maximum=MAX_RACK_TEETH)
         self.backlash = check_backlash(backlash, master)
         if self.backlash > math.pi * self.module / 4:  # more would thin the teeth to under half their thickness
             raise ParameterError(
@@ -179,7 +182,7 @@ def rack_and_pinion(
     master = "rack_and_pinion"
     k = kerf_of(stack, kerf, master)
     module, teeth, pressure_angle = check_gear(module, teeth, pressure_angle, master)
-    whole("rack_teeth", rack_teeth, 2, master, "a rack needs at least 2 teeth")
+    whole("rack_teeth", rack_teeth, 2, master, "a rack needs at least 2 teeth", maximum=MAX_RACK_TEETH)
     angle = degrees("angle", angle, master)
     if not isinstance(guide, bool):
         raise ParameterError(f"{master}: guide must be True or False, got {guide!r}: give guide=False for no guide")

@@ -45,6 +45,8 @@ from .base import (
 )
 from .springs import ALLOWABLE_STRESS, MARGIN, MODULUS
 
+MAX_TEETH = 200
+"""The most teeth a ratchet wheel takes (200 build in about four seconds)."""
 BEAM_GAP = 1.0
 """mm between the tip circle and the pawl's beam."""
 FRAME_GAP = 1.0
@@ -192,7 +194,7 @@ def ratchet_and_pawl(
     master = "ratchet_and_pawl"
     center = point(at, master)
     k = kerf_of(stack, kerf, master)
-    z = whole("teeth", teeth, 6, master, "a ratchet needs at least 6 teeth to hold")
+    z = whole("teeth", teeth, 6, master, "a ratchet needs at least 6 teeth to hold", maximum=MAX_TEETH)
     R = positive("radius", radius, master)
     h = positive("depth", depth, master)
     if h > R / 3:

@@ -46,6 +46,8 @@ from .base import (
     whole,
 )
 
+MAX_BEAMS = 100
+"""The most beams a spring takes (100 build in about a second; 500 in six)."""
 MODULUS = 3200.0
 """Young's modulus of cast acrylic, MPa (N/mm^2)."""
 ALLOWABLE_STRESS = 25.0
@@ -179,7 +181,7 @@ def flexure_spring(
     master = "flexure_spring"
     origin = point(at, master)
     k = kerf_of(stack, kerf, master)
-    n = whole("beams", beams, 1, master, "a spring needs at least one beam")
+    n = whole("beams", beams, 1, master, "a spring needs at least one beam", maximum=MAX_BEAMS)
     w = at_least("width", width, 3 * k, master, f"a beam narrower than three kerfs ({k:g} mm each) is cut away")
     g = at_least("gap", gap, k + MARGIN, master, f"the gap between beams must be wider than the kerf ({k:g} mm)")
     sp = at_least("span", span, 4 * w, master, "the beams must be at least four widths long to bend")
