@@ -287,11 +287,12 @@ def spur_gear(
     rotation = degrees("rotation", rotation, master)
     frame_gap = positive("frame_gap", frame_gap, master)
     spec = gear_spec(stack, at, module, teeth, pressure_angle, sheets, bore, backlash, k, master)
+    center = point(at, master)
     name = free_name(stack, name, "gear", [], master)
     layout = Layout(stack, name, master)
-    plan = lay_gear(layout, "gear", spec, point(at, master), rotation, main=True)
+    plan = lay_gear(layout, "gear", spec, center, rotation, main=True)
     parts = layout.commit()
-    return gear_result(stack, name, parts, spec, plan, point(at, master), rotation, frame_gap, master)
+    return gear_result(stack, name, parts, spec, plan, center, rotation, frame_gap, master)
 
 
 @dataclass(kw_only=True)

@@ -27,6 +27,7 @@ from .base import (
     Placed,
     PointLike,
     SheetsLike,
+    degrees,
     free_name,
     need_sheet,
     place,
@@ -93,6 +94,7 @@ def slider_in_rail(
 
     master = "slider_in_rail"
     center = point(at, master)
+    angle = degrees("angle", angle, master)
     L = positive("length", length, master)
     W = positive("width", width, master)
     t = positive("travel", travel, master)

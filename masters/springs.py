@@ -36,6 +36,7 @@ from .base import (
     Placed,
     PointLike,
     at_least,
+    degrees,
     free_name,
     kerf_of,
     place,
@@ -180,6 +181,7 @@ def flexure_spring(
 
     master = "flexure_spring"
     origin = point(at, master)
+    angle = degrees("angle", angle, master)
     k = kerf_of(stack, kerf, master)
     n = whole("beams", beams, 1, master, "a spring needs at least one beam", maximum=MAX_BEAMS)
     w = at_least("width", width, 3 * k, master, f"a beam narrower than three kerfs ({k:g} mm each) is cut away")
