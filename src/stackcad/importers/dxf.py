@@ -183,7 +183,7 @@ def _expanded(doc, file: str, limits: Limits) -> None:
                 )
             if len(chain) + 1 > deepest:
                 raise DrawingError(
-                    f"{file}: blocks are inserted {len(chain) + 1} deep (" + " > ".join(chain + (block,)) + "), over "
+                    f"{file}: blocks are inserted {len(chain) + 1} deep (" + " > ".join(f"'{b}'" for b in chain + (block,)) + "), over "
                     f"the input limit depth = {fmt_count(deepest)}: explode the nested blocks, or {how('depth', len(chain) + 1)}"
                 )
             if block not in memo:

@@ -365,7 +365,7 @@ def _subpaths(e, page_height: float, scale: tuple[float, float], tolerance: floa
     path = se.Path(e)
     box = path.bbox(transformed=True)
     if box is not None:
-        budget.place([(box[0] * sx, box[1] * sy), (box[2] * sx, box[3] * sy)], where)
+        budget.place([(box[0] * sx, page_height - box[3] * sy), (box[2] * sx, page_height - box[1] * sy)], where)
     cap = budget.limits["vertices"] - budget.used
     for sub in path.as_subpaths():
         pts, closed = [], False
