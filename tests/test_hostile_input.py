@@ -204,6 +204,17 @@ def test_a_minsert_array_is_every_copy(tmp_path):
     refused(DrawingError, lambda: import_dxf(path, limits={"dxf_entities": 8}), "9 entities")
 
 
+def test_every_outline_kind_is_complete_as_written(tmp_path):
+    def build(doc):
+        m = doc.modelspace()
+        m.add_polyline2d([(0, 0), (10, 0), (10, 10), (0, 10)], close=True, dxfattribs={"layer": "sheet 0"})
+        m.add_lwpolyline([(20, 0), (30, 0), (30, 10)], close=True, dxfattribs={"layer": "sheet 0"})
+        m.add_spline([(40, 0), (45, 5), (50, 0), (45, -5), (40, 0)], dxfattribs={"layer": "sheet 0", "color": 1})
+        m.add_ellipse((70, 0), major_axis=(5, 0), ratio=0.5, dxfattribs={"layer": "sheet 0"})
+
+    assert len(import_dxf(dxf(tmp_path, build)).parts) == 4
+
+
 def _circle_dxf(tmp_path, change) -> object:
     path = dxf(tmp_path, lambda doc: doc.modelspace().add_circle((40, 25), 5, dxfattribs={"layer": "sheet 0"}))
     text = path.read_text()
@@ -311,6 +322,8 @@ def test_the_limits_keyword_and_option_are_checked():
         Limits({"svg_element": 5})
     with pytest.raises(LimitError, match="the limit ops must be a positive number, got -1"):
         Limits({"ops": -1})
+    with pytest.raises(LimitError, match="the limit depth can be raised to 200 at most"):
+        Limits({"depth": 1000})
     result = CliRunner().invoke(main, ["build", "m.py", "--limit", "ops"])
     assert result.exit_code == 2 and "give NAME=NUMBER" in result.output
     assert Limits()["ops"] == DEFAULTS["ops"]

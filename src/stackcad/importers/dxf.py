@@ -202,7 +202,7 @@ def _complete(e, file: str, lines: dict) -> None:
     (``lines``: handle -> line, filled from the file on the first error)."""
     kind = e.dxftype()
     missing = [f"{name} (group code {code})" for name, code in REQUIRED.get(kind, ()) if not e.dxf.hasattr(name)]
-    if kind in ("LWPOLYLINE", "POLYLINE") and not len(list(e.vertices() if kind == "POLYLINE" else e.get_points())):
+    if kind in ("LWPOLYLINE", "POLYLINE") and not len(e):
         missing.append("its vertices (group codes 10, 20)")
     if kind == "SPLINE" and not (e.control_point_count() or e.fit_point_count()):
         missing.append("its control or fit points (group codes 10, 11)")

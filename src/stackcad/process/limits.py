@@ -44,6 +44,10 @@ MEANING = {
 }
 """Limit name -> what it counts (the README's table)."""
 
+MOST = {"depth": 200}
+"""The furthest a limit can be raised: the readers (svgelements, ezdxf's blocks, the job's
+checks) follow nesting by recursion, which Python stops at about 1,000 frames."""
+
 _raised: ContextVar[Mapping[str, float]] = ContextVar("stackcad_limits", default={})
 
 
@@ -63,6 +67,8 @@ def check_given(given: Mapping | None) -> dict[str, float]:
             raise LimitError(f"no input limit called {name!r}: {hint}the limits are {', '.join(DEFAULTS)}")
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
             raise LimitError(f"the limit {name} must be a positive number, got {value!r}")
+        if value > MOST.get(name, math.inf):
+            raise LimitError(f"the limit {name} can be raised to {MOST[name]} at most (the readers recurse that deep), got {value!r}")
         out[name] = value
     return out
 
