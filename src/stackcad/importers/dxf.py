@@ -164,11 +164,17 @@ def _expanded(doc, file: str, limits: Limits) -> None:
     has a block that inserts itself (directly or through others). Each block is counted
     once, so a "block bomb" (blocks inserting each other in a fan) is counted, not built."""
     deepest = limits["depth"]
-    memo: dict[str, int] = {}
+    memo: dict[str, tuple[int, int]] = {}  # block -> (entities expanded, levels of blocks in it)
     lines: dict[str, int] = {}
 
-    def count(entities, chain: tuple[str, ...]) -> int:
-        n = 0
+    def too_deep(chain: tuple[str, ...]) -> DrawingError:
+        return DrawingError(
+            f"{file}: blocks are inserted {len(chain)} deep (" + " > ".join(f"'{b}'" for b in chain) + "), over "
+            f"the input limit depth = {fmt_count(deepest)}: explode the nested blocks, or {how('depth', len(chain))}"
+        )
+
+    def count(entities, chain: tuple[str, ...]) -> tuple[int, int]:
+        n, levels = 0, 0
         for e in entities:
             _complete(e, file, lines)
             if e.dxftype() != "INSERT":
@@ -182,17 +188,17 @@ def _expanded(doc, file: str, limits: Limits) -> None:
                     f"copy; explode or delete the INSERT inside the block (AutoCAD: BEDIT)"
                 )
             if len(chain) + 1 > deepest:
-                raise DrawingError(
-                    f"{file}: blocks are inserted {len(chain) + 1} deep (" + " > ".join(f"'{b}'" for b in chain + (block,)) + "), over "
-                    f"the input limit depth = {fmt_count(deepest)}: explode the nested blocks, or {how('depth', len(chain) + 1)}"
-                )
+                raise too_deep(chain + (block,))
             if block not in memo:
                 content = doc.blocks.get(block)
-                memo[block] = 0 if content is None else count(content, chain + (block,))
-            n += _copies(e) * memo[block]
-        return n
+                memo[block] = (0, 0) if content is None else count(content, chain + (block,))
+            inside, below = memo[block]
+            if len(chain) + 1 + below > deepest:  # counted before from higher up: as deep from here?
+                raise too_deep(chain + (block,) + ("...",) * below)
+            n, levels = n + _copies(e) * inside, max(levels, below + 1)
+        return n, levels
 
-    n = count(doc.modelspace(), ())
+    n, _ = count(doc.modelspace(), ())
     limits.check("dxf_entities", n, file, DrawingError,
                  f"{fmt_count(n)} entities in the model space (each block insert counted as what it copies)")
 
