@@ -166,17 +166,27 @@ def nested_regions(rings: list[tuple[LinearRing, str]], where_of) -> dict[str, o
 
     Each face of the result belongs to the owner of its outer contour (the smallest contour
     around it). Contours that cross are refused: which side is inside would be a guess.
+    Pairs are found by an STRtree and the contours combined in a balanced tree, so a layer of
+    many outlines costs about n log n, not n^2.
     """
-    polys: list[tuple[Polygon, str]] = []
-    for r, owner in rings:
-        poly = Polygon(r)
-        twin = next((o for q, o in polys if abs(q.area - poly.area) <= TOUCH and q.symmetric_difference(poly).area <= TOUCH), None)
+    from shapely import STRtree, symmetric_difference
+
+    every = [(Polygon(r), owner) for r, owner in rings]
+    tree = STRtree([poly for poly, _ in every])
+    kept: set[int] = set()
+    for i, (poly, owner) in enumerate(every):
+        twin = next((int(j) for j in sorted(tree.query(poly)) if j in kept and _twins(every[j][0], poly)), None)
         if twin is not None:  # a contour drawn twice (common in DXF): once is meant
-            warnings.warn(f"{where_of(owner)} repeats {where_of(twin)}: imported once", StackWarning, stacklevel=3)
+            warnings.warn(f"{where_of(owner)} repeats {where_of(every[twin][1])}: imported once", StackWarning, stacklevel=3)
             continue
-        polys.append((poly, owner))
+        kept.add(i)
+    polys = [every[i] for i in sorted(kept)]
+    tree = STRtree([poly for poly, _ in polys])
     for i, (a, oa) in enumerate(polys):
-        for b, ob in polys[i + 1 :]:
+        for j in sorted(tree.query(a)):
+            if j <= i:
+                continue
+            b, ob = polys[j]
             if not a.boundary.intersects(b.boundary):
                 continue
             shared = a.intersection(b).area
@@ -188,16 +198,21 @@ def nested_regions(rings: list[tuple[LinearRing, str]], where_of) -> dict[str, o
                     f"layer and colour must be side by side or one inside the other (a hole); "
                     f"join them into one outline or give one another colour or layer"
                 )
-    region = Polygon()
-    for poly, _ in polys:
-        region = region.symmetric_difference(poly)
+    layer = [poly for poly, _ in polys] or [Polygon()]
+    while len(layer) > 1:  # even-odd: each face inside an odd number of contours
+        pairs = [symmetric_difference(layer[k], layer[k + 1]) for k in range(0, len(layer) - 1, 2)]
+        layer = pairs + ([layer[-1]] if len(layer) % 2 else [])
     out: dict[str, list] = {}
-    by_area = sorted(polys, key=lambda po: po[0].area)
-    for face in polygons(_snap(region)):
+    for face in polygons(_snap(layer[0])):
         p = face.representative_point()
-        owner = next((o for poly, o in by_area if poly.contains(p)), polys[0][1])
-        out.setdefault(owner, []).append(face)
+        around = [int(j) for j in tree.query(p, predicate="within")]
+        k = min(around, key=lambda j: (polys[j][0].area, j)) if around else 0
+        out.setdefault(polys[k][1], []).append(face)
     return {o: _snap(unary_union(fs)) for o, fs in out.items()}
+
+
+def _twins(a: Polygon, b: Polygon) -> bool:
+    return abs(a.area - b.area) <= TOUCH and a.symmetric_difference(b).area <= TOUCH
 
 
 def _snap(geom):

@@ -3,9 +3,9 @@
 Each reader counts what a file holds before the work that grows with it starts (an SVG's
 elements with every ``<use>`` expanded, a DXF's entities with every block insert and MINSERT
 array expanded, a job's ops and points) and refuses a file over a limit with an error that
-names the limit, the count and how to raise it. The defaults are about ten times what the
-largest designs need (a 2,000-part campus compiles to about 5,500 ops), so they stop only
-files that would run for minutes or take gigabytes.
+names the limit, the count and how to raise it. The defaults are five to ten times what a
+large design needs (a 2,000-part campus compiles to a 19 MB job.json of 5,485 ops and 374,000
+points), so they stop only files that would run for minutes or take gigabytes.
 
 A limit is raised for one call with the readers' ``limits=`` keyword
 (``import_svg(path, limits={"svg_elements": 50_000})``, ``Job.from_json(path, limits=...)``),
