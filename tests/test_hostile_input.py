@@ -154,8 +154,8 @@ def test_block_depth_and_entities_limits(tmp_path):
             "m.dxf: 40 entities", *how("dxf_entities", 40))
 
 
-def test_a_million_entities_are_refused_before_ezdxf_reads_them(tmp_path):
-    """Counted in the text: a file of records with nothing else (ezdxf would take minutes)."""
+def test_too_many_records_are_refused_before_ezdxf_reads_them(tmp_path):
+    """Counted in the text (ezdxf takes about a minute for a million entities)."""
     path = tmp_path / "big.dxf"
     record = "  0\nLINE\n  8\nsheet 0\n 10\n0.0\n 20\n0.0\n 11\n1.0\n 21\n1.0\n"
     path.write_text("  0\nSECTION\n  2\nENTITIES\n" + record * 70_000 + "  0\nENDSEC\n  0\nEOF\n")
