@@ -235,6 +235,7 @@ def test_a_circle_missing_its_radius_is_refused_with_handle_and_line(tmp_path):
     (lambda s: s.replace(" 10\n40.0", " 1O\n40.0", 1), 'Invalid group code " 1O " at line'),
     (lambda s: s.replace("\n40.0\n", "\n4x.0\n", 1), "Invalid floating point values near line"),
     (lambda s: s.replace(" 10\n40.0\n 20\n25.0\n 30\n0.0\n", "", 1), "lacks center (group code 10)"),
+    (lambda s: s.replace(" 10\n40.0", "  1\n40.0", 1), "lacks center (group code 10)"),  # x under another code
 ])
 def test_unreadable_group_codes_are_never_built_at_defaults(tmp_path, change, says):
     refused(DrawingError, lambda: import_dxf(_circle_dxf(tmp_path, change)), "d.dxf: ", says)
