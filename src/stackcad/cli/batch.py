@@ -101,6 +101,8 @@ def _options(ctx: click.Context) -> list[str]:
     out += ["--thickness", repr(thickness)] if thickness is not None else []
     out += ["--force"] if p.get("force") else []
     out += ["--no-wait"] if p.get("no_wait") else []
+    for name, value in ((ctx.obj or {}).get("limits") or {}).items():
+        out += ["--limit", f"{name}={value}"]
     return out
 
 

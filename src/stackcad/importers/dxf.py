@@ -18,14 +18,17 @@
 from __future__ import annotations
 
 import math
+import re
 import warnings
 from pathlib import Path
 
 from shapely.affinity import translate
 
-from ..errors import DrawingError, fmt_point
+from ..errors import DrawingError, fmt_num, fmt_point
 from ..model.parts import StackWarning
-from .shapes import MARGIN, Item, build, check_overlaps, check_ring, nested_regions, parse_sheets, span_text, work_area
+from ..process.limits import Limits, fmt_count, how
+from .shapes import (MARGIN, Budget, Item, build, check_overlaps, check_ring, nested_regions, parse_sheets, span_text,
+                     work_area)
 
 MM_PER_UNIT = {
     0: 1.0, 1: 25.4, 2: 304.8, 4: 1.0, 5: 10.0, 6: 1000.0, 8: 25.4e-6, 9: 0.0254, 10: 914.4, 13: 1e-3, 14: 100.0,
@@ -33,10 +36,19 @@ MM_PER_UNIT = {
 }
 """mm per drawing unit, by $INSUNITS code (0, unitless, is taken as mm)."""
 OUTLINES = ("LWPOLYLINE", "POLYLINE", "CIRCLE", "ARC", "LINE", "ELLIPSE", "SPLINE")
+REQUIRED = {
+    "CIRCLE": (("center", 10), ("radius", 40)),
+    "ARC": (("center", 10), ("radius", 40), ("start_angle", 50), ("end_angle", 51)),
+    "LINE": (("start", 10), ("end", 11)),
+    "ELLIPSE": (("center", 10), ("major_axis", 11), ("ratio", 40)),
+    "INSERT": (("name", 2), ("insert", 10)),
+}
+"""Entity -> the (attribute, group code) it cannot be drawn without: ezdxf fills a missing one
+with a default (a circle at (0, 0), of radius 1), which would cut the wrong part."""
 
 
 def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, name: str | None = None,
-               margin: float = MARGIN):
+               margin: float = MARGIN, limits: dict | None = None):
     """Read a DXF drawing into a Stack (made, or ``stack`` added to), and return it.
 
     Args:
@@ -49,9 +61,12 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
         name: the new Stack's name (default: the file's stem); with ``stack``, a prefix for
             the part names.
         margin: mm of sheet round the drawing in a new Stack. Defaults to 5.
+        limits: input limits raised for this file, e.g. ``{"dxf_entities": 200_000}``
+            (``stackcad.process.limits``). Defaults to None: the limits in force.
 
     Raises:
-        DrawingError: the file, the layer and the entity's handle, and what to change.
+        DrawingError: the file, the layer and the entity's handle, and what to change; or the
+        input limit the file exceeds, its count and how to raise it.
     """
     import ezdxf
 
@@ -59,10 +74,14 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
     file = path.name
     if not path.is_file():
         raise DrawingError(f"{path}: no such file")
+    limits = Limits(limits)
+    limits.file(path, DrawingError)
+    _records(path, file, limits)
     try:
         doc = ezdxf.readfile(str(path))
     except (OSError, ezdxf.DXFError) as e:
-        raise DrawingError(f"{file}: not readable as DXF ({type(e).__name__}: {e}): save it again as DXF") from e
+        why = " ".join(str(e).split())
+        raise DrawingError(f"{file}: not readable as DXF ({type(e).__name__}: {why}): save it again as DXF") from e
     code = int(doc.header.get("$INSUNITS", 0) or 0)
     if code not in MM_PER_UNIT:
         from ezdxf.units import decode
@@ -74,7 +93,8 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
         )
     scale = MM_PER_UNIT[code]
     tolerance = stack.tolerance if stack is not None else 0.01
-    pieces, skipped = _pieces(doc, file, scale, tolerance)
+    _expanded(doc, file, limits)
+    pieces, skipped = _pieces(doc, file, scale, tolerance, Budget(limits, file))
     if skipped:
         warnings.warn(
             f"{file}: not imported: " + ", ".join(f"{n} {k}" for k, n in sorted(skipped.items()))
@@ -113,8 +133,116 @@ def import_dxf(path, stack=None, thickness=3.0, *, layers: dict | None = None, n
     return build(items, stack, sheets=sheets, thickness=thickness, size=size, name=name or path.stem, prefix=prefix)
 
 
-def _pieces(doc, file: str, scale: float, tolerance: float) -> tuple[list[dict], dict[str, int]]:
+_RECORD = re.compile(rb"(?m)^ *0\r?\n[A-Z_]")
+"""A record of a DXF file: group code 0 and the record's type (a value line is never followed
+by a type, so a value of 0 is not counted)."""
+OVERHEAD = 10_000
+"""Records a file holds besides its entities: tables, block headers, objects (a new drawing has some 200)."""
+
+
+def _records(path: Path, file: str, limits: Limits) -> None:
+    """DrawingError if the file holds more records than ``dxf_entities`` allows (plus the
+    tables' and objects' ``OVERHEAD``), counted in the text before ezdxf reads it (which takes
+    about a minute and gigabytes for a million entities)."""
+    data = path.read_bytes()
+    if data.startswith(b"AutoCAD Binary DXF"):
+        return
+    n = sum(1 for _ in _RECORD.finditer(data))
+    limit = limits["dxf_entities"]
+    if n > limit + OVERHEAD:
+        limits.check("dxf_entities", n - OVERHEAD, file, DrawingError, f"{fmt_count(n)} records (entities, tables, objects)")
+
+
+def _copies(insert) -> int:
+    """How many copies of its block an INSERT places: rows x columns of a MINSERT array, else 1."""
+    return max(1, int(insert.dxf.get("row_count", 1) or 1)) * max(1, int(insert.dxf.get("column_count", 1) or 1))
+
+
+def _expanded(doc, file: str, limits: Limits) -> None:
+    """DrawingError if the model space, every INSERT expanded (a MINSERT's rows x columns
+    times), holds more entities than ``dxf_entities``, nests blocks deeper than ``depth``, or
+    has a block that inserts itself (directly or through others). Each block is counted
+    once, so a "block bomb" (blocks inserting each other in a fan) is counted, not built."""
+    deepest = limits["depth"]
+    memo: dict[str, tuple[int, int]] = {}  # block -> (entities expanded, levels of blocks in it)
+    lines: dict[str, int] = {}
+
+    def too_deep(chain: tuple[str, ...]) -> DrawingError:
+        return DrawingError(
+            f"{file}: blocks are inserted {len(chain)} deep (" + " > ".join(f"'{b}'" for b in chain) + "), over "
+            f"the input limit depth = {fmt_count(deepest)}: explode the nested blocks, or {how('depth', len(chain))}"
+        )
+
+    def count(entities, chain: tuple[str, ...]) -> tuple[int, int]:
+        n, levels = 0, 0
+        for e in entities:
+            _complete(e, file, lines)
+            if e.dxftype() != "INSERT":
+                n += 1
+                continue
+            block = e.dxf.get("name", "")
+            if block in chain:
+                loop = " > ".join(f"'{b}'" for b in chain[chain.index(block):] + (block,))
+                raise DrawingError(
+                    f"{file}: block '{block}' inserts itself ({loop}, INSERT {e.dxf.get('handle', '?')}): an endless "
+                    f"copy; explode or delete the INSERT inside the block (AutoCAD: BEDIT)"
+                )
+            if len(chain) + 1 > deepest:
+                raise too_deep(chain + (block,))
+            if block not in memo:
+                content = doc.blocks.get(block)
+                memo[block] = (0, 0) if content is None else count(content, chain + (block,))
+            inside, below = memo[block]
+            if len(chain) + 1 + below > deepest:  # counted before from higher up: as deep from here?
+                raise too_deep(chain + (block,) + ("...",) * below)
+            n, levels = n + _copies(e) * inside, max(levels, below + 1)
+        return n, levels
+
+    n, _ = count(doc.modelspace(), ())
+    limits.check("dxf_entities", n, file, DrawingError,
+                 f"{fmt_count(n)} entities in the model space (each block insert counted as what it copies)")
+
+
+def _complete(e, file: str, lines: dict) -> None:
+    """DrawingError naming the entity's handle and line if a group code it needs is missing
+    (``lines``: handle -> line, filled from the file on the first error)."""
+    kind = e.dxftype()
+    missing = [f"{name} (group code {code})" for name, code in REQUIRED.get(kind, ()) if not e.dxf.hasattr(name)]
+    if kind in ("LWPOLYLINE", "POLYLINE") and not len(e):
+        missing.append("its vertices (group codes 10, 20)")
+    if kind == "SPLINE" and not (e.control_point_count() or e.fit_point_count()):
+        missing.append("its control or fit points (group codes 10, 11)")
+    if missing:
+        handle = e.dxf.get("handle", "?")
+        line = _line_of(e.doc, handle, lines)
+        raise DrawingError(
+            f"{file}: {kind} {handle}" + (f" (line {line})" if line else "") + f" lacks {', '.join(missing)}: the "
+            f"file is damaged or was written wrongly; redraw the entity, or save the drawing again from its CAD program"
+        )
+
+
+def _line_of(doc, handle: str, lines: dict) -> int | None:
+    """The line of the DXF file where the entity with ``handle`` starts (its ``0`` tag), or None."""
+    path = getattr(doc, "filename", None)
+    if not lines and path:
+        try:
+            text = Path(path).read_text(encoding="utf-8", errors="replace").splitlines()
+        except OSError:
+            return None
+        start = 0
+        for i in range(0, len(text) - 1, 2):
+            code = text[i].strip()
+            if code == "0":
+                start = i + 1
+            elif code == "5":
+                lines.setdefault(text[i + 1].strip(), start)
+    return lines.get(handle)
+
+
+def _pieces(doc, file: str, scale: float, tolerance: float, budget: Budget) -> tuple[list[dict], dict[str, int]]:
     """Every outline entity as a polyline in mm: layer, colour, handle, points, closed."""
+    from itertools import islice
+
     from ezdxf import path as dxfpath
 
     pieces: list[dict] = []
@@ -133,7 +261,10 @@ def _pieces(doc, file: str, scale: float, tolerance: float) -> tuple[list[dict],
                 continue
             handle = insert["handle"] if insert is not None else e.dxf.get("handle", "?")
             if kind == "INSERT":
-                visit(e.virtual_entities(), insert or {"layer": layer, "handle": handle, "colour": _colour(e, doc, None)})
+                copies = list(e.multi_insert())  # a MINSERT's every row and column; a plain INSERT once
+                for k, copy in enumerate(copies):  # each copy of a top-level array is a part of its own
+                    own = f"{handle}.{k + 1}" if len(copies) > 1 and insert is None else handle
+                    visit(copy.virtual_entities(), insert or {"layer": layer, "handle": own, "colour": _colour(e, doc, None)})
                 continue
             if kind not in OUTLINES:
                 skipped[kind] = skipped.get(kind, 0) + 1
@@ -143,13 +274,17 @@ def _pieces(doc, file: str, scale: float, tolerance: float) -> tuple[list[dict],
                 path = dxfpath.make_path(e)
             except Exception as exc:  # ezdxf refuses degenerate entities its own way
                 raise DrawingError(f"{where}: cannot follow its outline ({exc}): redraw it") from exc
-            pts = [(v.x * scale, v.y * scale, v.z * scale) for v in path.flattening(tolerance / scale)]
+            # its control points checked before it is flattened: a NaN or a point 1e300 mm out never ends
+            budget.place([(v.x * scale, v.y * scale, v.z * scale) for v in path.control_vertices()], where)
+            cap = int(budget.limits["vertices"] - budget.used) + 1
+            pts = [(v.x * scale, v.y * scale, v.z * scale) for v in islice(path.flattening(tolerance / scale), cap)]
+            budget.take(pts, where)
             if len(pts) < 2:
                 continue
             zs = [p[2] for p in pts]
             if max(zs) - min(zs) > tolerance:
                 raise DrawingError(
-                    f"{where} is not flat in the XY plane (z from {min(zs):.2f} to {max(zs):.2f} mm): "
+                    f"{where} is not flat in the XY plane (z from {fmt_num(min(zs), 2)} to {fmt_num(max(zs), 2)} mm): "
                     f"draw outlines in plan view (UCS World)"
                 )
             xy = [(x, y) for x, y, _ in pts]
