@@ -1,8 +1,8 @@
 """stackcad: laser cutters that build assembled 3D objects from stacks of acrylic sheets.
 
 Public API: ``Stack`` (the model), ``Job`` (the compiled job), ``StackError`` (every
-error), and ``import_svg``, ``import_dxf``, ``import_step`` (a drawing or an assembly into
-a Stack). build123d is imported only when geometry is first touched, so ``import stackcad``
+error), and ``import_svg``, ``import_dxf``, ``import_step``, ``import_mesh`` (a drawing, an
+assembly or a mesh into a Stack). build123d is imported only when geometry is first touched, so ``import stackcad``
 stays fast.
 """
 
@@ -13,8 +13,8 @@ from .process.constants import Process
 
 __version__ = "0.1.0"
 
-__all__ = ["Stack", "Job", "StackError", "Process", "import_svg", "import_dxf", "import_step", "__version__"]
-_IMPORTERS = ("import_svg", "import_dxf", "import_step")
+__all__ = ["Stack", "Job", "StackError", "Process", "import_svg", "import_dxf", "import_step", "import_mesh", "__version__"]
+_IMPORTERS = ("import_svg", "import_dxf", "import_step", "import_mesh")
 
 
 def __getattr__(name: str):

@@ -156,6 +156,7 @@ class Part:
     hi: int
     footprints: dict  # sheet -> shapely geometry
     edges: dict  # sheet -> [ExactEdge]
+    stairs: tuple | None = None  # stair-stepped (fit=): (TriMesh, label or None for all, fit)
 
     @property
     def sheets(self) -> range:

@@ -19,6 +19,13 @@ from ..errors import PartError, fmt_point
 from .geometry import TOUCH, clean, edge_points, face_polygon, polygons
 from .sheetmap import ExactEdge, Region, SheetMap
 
+FIT_HINT = "or give stack.add(shape, fit='mid') ('inside', 'outside') to stair-step it onto the sheets"
+
+
+class NotPrism(PartError):
+    """A solid that is not a prism on the sheets: a side face that is not vertical, or a flat
+    face inside a sheet. ``stack.add(..., fit=)`` stair-steps it instead."""
+
 NORMAL_TOL = 1e-6
 """|n_z| below this is vertical, above 1 - this is horizontal."""
 
@@ -31,6 +38,7 @@ class PartSlices:
     hi: int
     footprints: dict[int, object]  # sheet -> shapely (Multi)Polygon
     edges: dict[int, list[ExactEdge]] = field(default_factory=dict)
+    stairs: tuple | None = None  # stair-stepped: (TriMesh, label, fit), for what it lost
 
 
 def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap: float) -> PartSlices:
@@ -61,11 +69,11 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
             b = _boundary_index(c.Z, boundaries, snap)
             if b is None:
                 sheet = _sheet_at(c.Z, boundaries)
-                raise PartError(
+                raise (NotPrism if sheet is not None else PartError)(
                     f"part '{name}' has a horizontal face at z = {c.Z:.3f} mm inside sheet {sheet} "
                     f"(sheet boundaries {boundaries[sheet]:.3f} and {boundaries[sheet + 1]:.3f}) at "
                     f"{fmt_point(c.X, c.Y)}: snap it to a sheet boundary, e.g. build it with "
-                    f"stack.extrude(sketch, sheets=...)"
+                    f"stack.extrude(sketch, sheets=...), {FIT_HINT}"
                     if sheet is not None
                     else f"part '{name}' has a horizontal face at z = {c.Z:.3f} mm at {fmt_point(c.X, c.Y)}, "
                     f"outside the stack (0 .. {boundaries[-1]:.3f} mm): move it into the stack"
@@ -76,10 +84,10 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
         else:
             sheet = _sheet_at(c.Z, boundaries)
             where = f"sheet {sheet}" if sheet is not None else f"z = {c.Z:.2f} mm"
-            raise PartError(
+            raise NotPrism(
                 f"part '{name}' has a {kind} side face in {where} at {fmt_point(c.X, c.Y)}: "
                 f"laser cuts are vertical, so side faces must be vertical (remove the taper, "
-                f"chamfer or fillet on edges that are not vertical)"
+                f"chamfer or fillet on edges that are not vertical, {FIT_HINT})"
             )
     if not levels:
         raise PartError(f"part '{name}' has no horizontal faces{_where(shape, boundaries)}: give it a flat "
@@ -101,6 +109,62 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
                         f"check the booleans that made it")
     lo, hi = min(footprints), max(footprints)
     return PartSlices(lo, hi, footprints, _side_edges(name, side_faces, boundaries, tolerance, snap))
+
+
+def slice_fitted(name: str, shape, boundaries: list[float], tolerance: float, snap: float, fit: str | None) -> PartSlices:
+    """:func:`slice_part`, and for a solid that is not a prism, with ``fit`` given, its stair
+    (``stackcad.model.stairs``): a prism is taken exactly, whatever ``fit`` says."""
+    from .stairs import FITS, TriMesh, is_mesh
+
+    if fit is not None and fit not in FITS:
+        raise PartError(f"part '{name}': fit must be one of {', '.join(map(repr, FITS))} or None, got {fit!r}")
+    if is_mesh(shape):
+        if fit is None:
+            raise PartError(f"part '{name}' is a triangle mesh: give fit='mid' ('inside', 'outside') to stair-step it")
+        return stair_part(name, TriMesh.of(shape.vertices, shape.faces), None, boundaries, tolerance, fit)
+    try:
+        return slice_part(name, shape, boundaries, tolerance, snap)
+    except NotPrism:
+        if fit is None:
+            raise
+    return stair_part(name, tessellated(shape, tolerance), None, boundaries, tolerance, fit)
+
+
+def stair_part(name: str, mesh, label: int | None, boundaries, tolerance, fit, fps=None) -> PartSlices:
+    """A part's slices from a mesh's stair: the faces of ``label`` (None: all, united);
+    ``fps`` are its footprints if already taken (``stairs.footprints``)."""
+    from .stairs import footprints
+
+    if fps is None:
+        got = footprints(mesh, boundaries, fit, tolerance)
+        fps = {}
+        for per in got.values():
+            for k, fp in per.items():
+                fps.setdefault(k, []).append(fp)
+        fps = {k: clean(unary_union(v)) for k, v in sorted(fps.items())}
+    if not fps:
+        z = mesh.vertices[:, 2]
+        raise PartError(
+            f"part '{name}' leaves nothing on the sheets with fit='{fit}' (it spans z = {z.min():.3f} to "
+            f"{z.max():.3f} mm, the stack 0 to {boundaries[-1]:.3f} mm): make it at least one sheet thick, "
+            f"move it into the stack, or use fit='outside'"
+        )
+    return PartSlices(min(fps), max(fps), fps, {}, (mesh, label, fit))
+
+
+def tessellated(shape, tolerance: float):
+    """A build123d shape's triangles as a TriMesh, each solid its own label (a compound's
+    solids may overlap; each is sectioned on its own and the sections united)."""
+    from .stairs import TriMesh
+
+    verts, faces, labels, base = [], [], [], 0
+    for i, solid in enumerate(shape.solids() if hasattr(shape, "solids") else [shape]):
+        vs, ts = solid.tessellate(tolerance, 0.2)
+        verts.extend((v.X, v.Y, v.Z) for v in vs)
+        faces.extend((a + base, b + base, c + base) for a, b, c in ts)
+        labels.extend([i] * len(ts))
+        base += len(vs)
+    return TriMesh.of(verts, faces, labels)
 
 
 def _orientation(face) -> tuple[str, float]:

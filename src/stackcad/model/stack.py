@@ -53,7 +53,8 @@ from .parts import (
     stack_numbers,
 )
 from .sheetmap import SheetMap, WeldRequest
-from .slicing import build_sheet_maps, slice_part
+from .slicing import build_sheet_maps, slice_fitted
+from .stairs import is_mesh
 
 
 class Stack:
@@ -193,14 +194,23 @@ class Stack:
         solid = bd.extrude(bd.Sketch(moved) if len(moved) > 1 else moved[0], amount=top - bottom, dir=(0, 0, 1))
         return self._register(solid, name)
 
-    def add(self, shape, name: str | None = None, *, bodies_by: str | None = None, names: Sequence[str] | None = None):
-        """Add a prismatic build123d (or CadQuery) shape already placed on sheet boundaries.
+    def add(self, shape, name: str | None = None, *, fit: str | None = None, bodies_by: str | None = None,
+            names: Sequence[str] | None = None):
+        """Add a build123d (or CadQuery) shape placed in the stack: a prism on sheet boundaries,
+        or with ``fit``, any solid, stair-stepped onto the sheets.
 
         Args:
             shape: a build123d Part/Solid/Compound, or anything whose ``.wrapped`` is an OCP
-                ``TopoDS_Shape`` (CadQuery shapes; a Workplane's solids).
+                ``TopoDS_Shape`` (CadQuery shapes; a Workplane's solids), or a closed triangle
+                mesh (a ``trimesh.Trimesh``, or anything with ``vertices`` and ``faces`` arrays;
+                it needs ``fit``).
             name: the part's name; a compound's children get ``name.0``, ``name.1``...
                 when added with ``bodies_by``. Defaults to ``part<N>``.
+            fit: for a solid that is not a prism on the sheets (fillets, curves, slopes), each
+                sheet's footprint: ``"mid"`` its section at mid-height, ``"inside"`` the common
+                part of its sections in the sheet (a cavity, a bore), ``"outside"`` their union
+                (a pin, a shaft); see docs/fit.md. A prism is taken exactly whatever ``fit``
+                says. Defaults to None: a solid that is not a prism is refused.
             bodies_by: ``"color"`` adds each child solid as its own part; children of the
                 same colour weld into one body, different colours stay loose (the paper's rule).
                 A solid takes the ``color`` of its nearest coloured ancestor in the
@@ -215,9 +225,11 @@ class Stack:
             raise BodyError(f"bodies_by must be 'color', got {bodies_by!r}")
         if names is not None and bodies_by is None:
             raise BodyError("names= names the children of bodies_by='color': give bodies_by='color' too")
+        if is_mesh(shape):  # a trimesh.Trimesh or alike: stair-stepped, never through OCCT
+            return self._register(shape, name, fit)
         shape = as_build123d(shape, name)
         if bodies_by is None:
-            return self._register(shape, name)
+            return self._register(shape, name, fit)
         base = name or self._free_name()
         # every child is checked before any is registered: a failed add leaves the stack unchanged
         pending: list[Part] = []
@@ -226,7 +238,7 @@ class Stack:
         if names is not None and len(names) != len(children):
             raise BodyError(f"part '{base}': names= gives {len(names)} names for {len(children)} solids: give one per solid")
         for i, (child, colour) in enumerate(children):
-            part = self._prepare(child, names[i] if names is not None else f"{base}.{i}", pending)
+            part = self._prepare(child, names[i] if names is not None else f"{base}.{i}", pending, fit)
             pending.append(part)
             colours[part.name] = colour_key(colour)
         if len(colours) > 1 and all(c is None for c in colours.values()):
@@ -245,16 +257,17 @@ class Stack:
         self._invalidate()
         return [p.shape for p in pending]
 
-    def _register(self, shape, name: str | None):
-        part = self._prepare(shape, name or self._free_name(), [])
+    def _register(self, shape, name: str | None, fit: str | None = None):
+        part = self._prepare(shape, name or self._free_name(), [], fit)
         self._commit(part)
         return shape
 
-    def _prepare(self, shape, name: str, pending: list[Part]) -> Part:
-        """Slice and check a part against the stack (and ``pending`` parts) without registering it."""
+    def _prepare(self, shape, name: str, pending: list[Part], fit: str | None = None, slices=None) -> Part:
+        """Slice and check a part against the stack (and ``pending`` parts) without registering
+        it; ``slices``: its PartSlices if already taken (a mesh's stair)."""
         self._check_name(name, pending)
-        sl = slice_part(name, shape, self.boundaries, self.tolerance, self.snap)
-        part = Part(name, shape, sl.lo, sl.hi, sl.footprints, sl.edges)
+        sl = slices or slice_fitted(name, shape, self.boundaries, self.tolerance, self.snap, fit)
+        part = Part(name, shape, sl.lo, sl.hi, sl.footprints, sl.edges, sl.stairs)
         self._check_inside(part)
         self._check_overlaps(part, pending)
         return part
@@ -489,7 +502,18 @@ class Stack:
         # a facade: the one import from the model up the flow, lazy (the planner is heavy)
         from ..job.compile import compile_stack
 
-        return compile_stack(self, material=material, machine=machine, stages=stages, **options)
+        job = compile_stack(self, material=material, machine=machine, stages=stages, **options)
+        lost = self.fit_losses()
+        if lost:
+            job.extras = {**job.extras, "fit": lost}
+        return job
+
+    def fit_losses(self) -> list[dict]:
+        """What stair-stepping (``fit=``) lost, per body with such parts: volume against the
+        original's and the largest horizontal deviation (job.json's ``extras["fit"]``)."""
+        from .stairs import losses
+
+        return losses(self.bodies, self._parts, self.boundaries)
 
     def summary(self) -> str:
         lines = [
