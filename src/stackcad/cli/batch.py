@@ -97,8 +97,9 @@ def _options(ctx: click.Context) -> list[str]:
                        ("stages", "--stages"), ("formats", "--format")):
         if name in given and p[name] is not None:
             out += [flag, str(p[name])]
-    thickness = (ctx.obj or {}).get("thickness")
-    out += ["--thickness", repr(thickness)] if thickness is not None else []
+    for key in ("thickness", "fit", "scale"):  # a drawing's or mesh's options
+        value = (ctx.obj or {}).get(key)
+        out += [f"--{key}", value if isinstance(value, str) else repr(value)] if value is not None else []
     out += ["--force"] if p.get("force") else []
     return out
 

@@ -64,7 +64,16 @@ def _model_options(f, many: bool = False):
     )(f)
     f = click.option(
         "--thickness", type=float, default=None, expose_value=False, callback=_keep,
-        help="Sheet thickness in mm for a drawing (.svg, .dxf: default 3; .step: default from its heights).",
+        help="Sheet thickness in mm for a drawing (.svg, .dxf, a mesh: default 3; .step: default from its heights).",
+    )(f)
+    f = click.option(
+        "--fit", type=click.Choice(["mid", "inside", "outside"]), default=None, expose_value=False, callback=_keep,
+        help="A mesh (.stl, .3mf, .obj, .ply) or a curved .step: each sheet takes the section at mid-height, "
+        "the common part of its sections, or their union (default for a mesh: mid).",
+    )(f)
+    f = click.option(
+        "--scale", type=float, default=None, expose_value=False, callback=_keep,
+        help="A mesh: multiply its coordinates to get mm (25.4 for inches). Default 1.",
     )(f)
     path = click.Path(dir_okay=False, path_type=Path)
     f = click.argument("models", nargs=-1, required=True, type=path, metavar="MODEL...")(f) if many else click.argument("model", type=path)(f)
@@ -76,7 +85,7 @@ def _many(f):
 
 
 def _keep(ctx, param, value):
-    """Options the commands pass on without naming them (the drawing's --thickness)."""
+    """Options the commands pass on without naming them (the drawing's --thickness, --fit, --scale)."""
     ctx.ensure_object(dict)[param.name] = value
     return value
 
@@ -95,9 +104,9 @@ def _load(model: Path, stack_name: str | None) -> dict:
         return {job.name: job}
     from .modelfile import load_stacks
 
-    thickness = (click.get_current_context().obj or {}).get("thickness")
+    given = click.get_current_context().obj or {}
     try:
-        return load_stacks(model, stack_name, thickness=thickness)
+        return load_stacks(model, stack_name, thickness=given.get("thickness"), fit=given.get("fit"), scale=given.get("scale"))
     except SystemExit as e:  # the model's own sys.exit(): it is no build, successful or not
         raise ModelFileError(
             f"{_line_in(model, e)}: the model called sys.exit({e.code!r}) instead of defining its Stacks: "

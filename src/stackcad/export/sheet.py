@@ -239,6 +239,12 @@ def _joints(job: Job) -> ET.Element | None:
         parts.append(_table(["parts", "sheets", "asked N", "delivered N", "weld mm"], [
             [f"{r['parts'][0]} to {r['parts'][1]}", sheets_text(r["sheets"]), f"{r['asked_n']:g}",
              f"{r['delivered_n']:.0f}", f"{r['mm']:.1f}"] for r in asked]))
+    lost = job.extras.get("fit", [])
+    if lost:
+        parts.append(_h("h3", "Stair-stepped onto the sheets"))
+        parts.append(_table(["body", "fit", "volume mm³", "original mm³", "change", "sides within mm"], [
+            [f["body"], f["fit"], f"{f['volume_mm3']:,.0f}", f"{f['original_mm3']:,.0f}", f"{f['change_percent']:+.1f} %",
+             f"{f['deviation_mm']:.2f}"] for f in lost]))
     scars = visible_heals(job)
     if scars:
         parts.append(_h("p", "Healed lines left on visible faces: "

@@ -18,7 +18,8 @@ from ..errors import DrawingError, StackError
 from .shapes import MARGIN, part_names, work_area
 
 
-def import_step(path, stack=None, thickness: float | None = None, *, name: str | None = None, margin: float = MARGIN):
+def import_step(path, stack=None, thickness: float | None = None, *, name: str | None = None, margin: float = MARGIN,
+                fit: str | None = None):
     """Read a STEP assembly into a Stack (made, or ``stack`` added to), and return it.
 
     Args:
@@ -30,6 +31,10 @@ def import_step(path, stack=None, thickness: float | None = None, *, name: str |
         name: the new Stack's name (default: the file's stem); with ``stack``, a prefix for
             the part names.
         margin: mm of sheet round the assembly in a new Stack. Defaults to 5.
+        fit: stair-step solids that are not prisms on the sheets (fillets, curves):
+            "mid", "inside" or "outside", as ``Stack.add(fit=)``; with ``thickness``, the
+            assembly's height need not be a whole number of sheets. Defaults to None:
+            such solids are refused.
 
     Raises:
         DrawingError: the file cannot be read or holds no solids; StackError subclasses
@@ -55,7 +60,7 @@ def import_step(path, stack=None, thickness: float | None = None, *, name: str |
         bb = shape.bounding_box()
         (dx, dy), size = work_area((bb.min.X, bb.min.Y, bb.max.X, bb.max.Y), margin)
         move = bd.Location((dx, dy, -bb.min.Z))
-        levels = _levels([solid.moved(move) for solid, _, _ in leaves], bb.max.Z - bb.min.Z, thickness, file)
+        levels = _levels([solid.moved(move) for solid, _, _ in leaves], bb.max.Z - bb.min.Z, thickness, file, fit)
         stack = Stack(thickness=[b - a for a, b in zip(levels, levels[1:])], size=size, name=name or path.stem)
         prefix = ""
     else:
@@ -65,10 +70,10 @@ def import_step(path, stack=None, thickness: float | None = None, *, name: str |
     try:
         if coloured:
             placed = shape.moved(move) if move is not None else shape
-            stack.add(placed, name=names[0], bodies_by="color", names=names)
+            stack.add(placed, name=names[0], bodies_by="color", names=names, fit=fit)
         else:
             for (solid, _, _), part in zip(leaves, names):
-                stack.add(solid.moved(move) if move is not None else solid, name=part)
+                stack.add(solid.moved(move) if move is not None else solid, name=part, fit=fit)
     except StackError as e:
         raise type(e)(f"{file}: {e}") from e
     return stack
@@ -104,13 +109,16 @@ def _leaves(shape) -> list[tuple[object, str, object]]:
     return [(s, label or "solid", colour) for s, (_, label, colour) in zip(solids, out)]
 
 
-def _levels(solids, height: float, thickness: float | None, file: str) -> list[float]:
-    """Sheet boundaries (from z = 0): the distinct heights of the flat faces, or equal sheets."""
+def _levels(solids, height: float, thickness: float | None, file: str, fit: str | None = None) -> list[float]:
+    """Sheet boundaries (from z = 0): the distinct heights of the flat faces, or equal sheets
+    (with ``fit``, as many as the height holds, rounded)."""
     snap = 1e-3
     if thickness is not None:
         if not (isinstance(thickness, (int, float)) and thickness > 0):
             raise DrawingError(f"{file}: thickness must be a positive number of mm, got {thickness!r}")
         n = round(height / thickness)
+        if fit is not None:
+            return [i * thickness for i in range(max(1, n) + 1)]
         if n < 1 or abs(n * thickness - height) > snap:
             raise DrawingError(
                 f"{file}: the assembly is {height:.3f} mm tall, not a whole number of {thickness:g} mm sheets: "

@@ -161,6 +161,7 @@ def report(job, outcome=None) -> str:
                 f"  '{r['parts'][0]}' to '{r['parts'][1]}', sheets {r['sheets'][0]}-{r['sheets'][1]}: "
                 f"{r['asked_n']:g} N asked, {r['delivered_n']:.0f} N delivered ({r['mm']:.1f} mm of weld)"
             )
+    lines += fit_lines(job)
     if outcome is not None and outcome.declared:
         lines.append("cut on purpose (the paper's spiral through an axle, an interior weld):")
         lines += [f"  {d.message}" for d in outcome.declared]
@@ -178,6 +179,16 @@ def report(job, outcome=None) -> str:
     if outcome is not None:
         lines.append("verify: " + ("ok" if outcome.ok else "FAILED"))
     return "\n".join(lines)
+
+
+def fit_lines(job) -> list[str]:
+    """What stair-stepping lost, per body (``extras["fit"]``, from ``stack.add(..., fit=)``)."""
+    lost = job.extras.get("fit", [])
+    if not lost:
+        return []
+    out = ["stair-stepped onto the sheets (fit=; volume against the original, and the largest horizontal "
+           "distance between the stair's sides and the surface):"]
+    return out + [f"  {f['text']} (fit={f['fit']})" for f in lost]
 
 
 def stage_lines(job, outcome=None) -> list[str]:

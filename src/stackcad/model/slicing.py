@@ -19,7 +19,7 @@ from ..errors import PartError, fmt_point
 from .geometry import TOUCH, clean, edge_points, face_polygon, polygons
 from .sheetmap import ExactEdge, Region, SheetMap
 
-FIT_HINT = "or give stack.add(shape, fit='mid') ('inside', 'outside') to stair-step it onto the sheets"
+FIT_HINT = "or stair-step it with fit='mid' ('inside', 'outside'): stack.add(..., fit=), import_step(..., fit=), build --fit"
 
 
 class NotPrism(PartError):
