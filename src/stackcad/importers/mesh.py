@@ -1,7 +1,7 @@
 """Meshes in: STL (binary and ASCII), 3MF, OBJ and PLY as a Stack, stair-stepped by ``fit``.
 
-Each object is one body: a 3MF or OBJ object, or each connected piece of an STL (a shell
-inside another, facing inwards, is that one's cavity, not a body of its own). Bodies stay
+Each object is one body: a 3MF or OBJ object, or each connected piece of an STL or PLY (a
+shell inside another, facing inwards, is that one's cavity, not a body of its own). Bodies stay
 loose from each other, as different colours do in a drawing, unless ``stack.weld`` joins
 them. Without a stack, the sheets are equal sheets of ``thickness`` from the bottom of the
 mesh to its top, and the work area is its plan grown by ``margin``. trimesh reads the file;
@@ -114,10 +114,13 @@ def read_mesh(path: Path) -> list[tuple[str, object]]:
                            f"decimate the mesh to at most {MAX_FACES:,} triangles")
     if kind == ".stl":
         _stl_count(path, size)
+    if kind == ".3mf":
+        import lxml.etree  # noqa: F401  (trimesh reads 3MF's XML with it: a missing lxml fails here, named)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            scene = trimesh.load_scene(str(path), file_type=kind[1:], process=False)
+            extra = {"split_objects": True, "group_material": False} if kind == ".obj" else {}
+            scene = trimesh.load_scene(str(path), file_type=kind[1:], process=False, **extra)
     except Exception as e:  # trimesh raises many kinds for a bad file
         raise DrawingError(f"{file}: not readable as {kind[1:].upper()} ({type(e).__name__}: {e}): export it again") from e
     raw = []
@@ -133,16 +136,17 @@ def read_mesh(path: Path) -> list[tuple[str, object]]:
         raise DrawingError(f"{file}: {faces:,} triangles, more than {MAX_FACES:,}: decimate the mesh first")
     out = []
     for node, m, transform in raw:
+        pieces = kind in (".stl", ".ply")  # no objects in the format: its connected pieces are the bodies
+        node = path.stem if len(raw) == 1 and pieces else node
         v = np.asarray(m.vertices, dtype=float)
         bad = ~np.isfinite(v).all(axis=1)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise DrawingError(f"{file}: object '{node}' has {int(bad.sum())} vertices that are not finite numbers "
-                               f"(the first, vertex {i}, is {tuple(v[i])}): export it again")
+                               f"(the first, vertex {i}, is ({', '.join(f'{c:g}' for c in v[i])})): export it again")
         m = trimesh.Trimesh(vertices=v, faces=np.asarray(m.faces), process=True, validate=True)
         m.apply_transform(transform)
-        single = len(raw) == 1
-        out += _bodies(m, path.stem if single and kind == ".stl" else node, file, kind == ".stl")
+        out += _bodies(m, node, file, pieces)
     return out
 
 
@@ -164,7 +168,7 @@ def _bodies(m, name: str, file: str, split: bool) -> list[tuple[str, object]]:
     the piece around them as cavities; each checked closed and with volume."""
     import trimesh
 
-    pieces = list(m.split(only_watertight=False)) if split else [m]
+    pieces = list(m.split(only_watertight=False, repair=False)) if split else [m]  # repairs are _closed's, and said
     if not pieces:
         pieces = [m]
     for piece in pieces:
@@ -211,7 +215,7 @@ def _closed(m, label: str, file: str):
                 f"or fill its holes) and export it again"
             )
         warnings.warn(f"{file}: object '{label}' was open ({len(open_edges)} edges bordered one triangle): "
-                      f"its holes were filled; check its shape in the picture", StackWarning, stacklevel=4)
+                      f"its holes were filled; check its shape in the picture", StackWarning, stacklevel=5)
     if abs(m.volume) < MIN_VOLUME:
         x, y, _ = m.bounds.mean(axis=0)
         raise DrawingError(f"{file}: object '{label}' at {fmt_point(x, y)} encloses no volume "
