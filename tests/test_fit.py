@@ -132,3 +132,39 @@ def test_a_stair_that_falls_apart_gets_the_located_error():
     assert sorted(stack.part("rod").footprints) == [1, 2]
     with pytest.raises(PlanError, match=r"body 'rod' .*cannot come out as one piece: its material in sheet \d at \("):
         stack.compile()
+
+
+def _pawn() -> bd.Part:
+    """A chess pawn revolved from its profile, 29.5 mm tall (as scripts/make_fit_images.py draws it)."""
+    with bd.BuildPart() as p:
+        with bd.BuildSketch(bd.Plane.XZ):
+            with bd.BuildLine():
+                bd.Polyline((0, 0), (11, 0), (11, 2), (9, 4), (4.5, 16), (6.5, 17), (6.5, 18.5), (3.5, 19.5), (3.5, 20))
+                bd.ThreePointArc((3.5, 20), (5.5, 24.65), (0, 29.5))
+                bd.Line((0, 29.5), (0, 0))
+            bd.make_face()
+        bd.revolve(axis=bd.Axis.Z)
+    return p.part
+
+
+def test_adaptive_sheets_stray_less_than_uniform_ones_with_no_more_sheets(tmp_path):
+    from stackcad import import_mesh
+
+    bd.export_stl(_pawn(), str(tmp_path / "pawn.stl"), tolerance=0.05, angular_tolerance=0.3)
+    uniform = import_mesh(tmp_path / "pawn.stl", thickness=3)
+    adaptive = import_mesh(tmp_path / "pawn.stl", thickness="adaptive", stock=(2, 3, 5))
+    assert set(adaptive.thicknesses) <= {2, 3, 5} and len(set(adaptive.thicknesses)) > 1
+    assert len(adaptive.sheets) <= len(uniform.sheets) == 10
+    assert sum(adaptive.thicknesses) >= 29.5 - 1.5  # the top sheet may stop short of the head's tip
+    (u,), (a,) = uniform.fit_losses(), adaptive.fit_losses()
+    assert a["deviation_mm"] < u["deviation_mm"] - 0.5
+    assert abs(a["change_percent"]) < abs(u["change_percent"])
+
+
+def test_adaptive_stock_without_a_profile_is_refused_by_name(tmp_path):
+    from stackcad import import_mesh
+    from stackcad.errors import DrawingError
+
+    trimesh.creation.box((10, 10, 10)).export(tmp_path / "box.stl")
+    with pytest.raises(DrawingError, match=r"no material profile for stock 1.5 mm, 4 mm: adaptive sheets need one"):
+        import_mesh(tmp_path / "box.stl", thickness="adaptive", stock=(1.5, 3, 4))

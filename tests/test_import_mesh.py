@@ -216,6 +216,7 @@ def test_the_example_stl_builds_and_its_ring_comes_out_loose(ring_build):
     assert "Stair-stepped onto the sheets" in (out / "index.html").read_text()
 
 
+@pytest.mark.slow
 def test_a_torus_through_a_bar_comes_out_loose(tmp_path):
     """A ring hanging on a bar, from one STL: the bar through the ring's hole, 2.5 mm clear."""
     import build123d as bd

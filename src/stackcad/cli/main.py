@@ -63,8 +63,9 @@ def _model_options(f, many: bool = False):
         help="Staging: fewest stage breaks, the least laser time and manual steps, or one sheet per stage."
     )(f)
     f = click.option(
-        "--thickness", type=float, default=None, expose_value=False, callback=_keep,
-        help="Sheet thickness in mm for a drawing (.svg, .dxf, a mesh: default 3; .step: default from its heights).",
+        "--thickness", type=_THICKNESS, default=None, expose_value=False, callback=_keep,
+        help="Sheet thickness in mm for a drawing (.svg, .dxf, a mesh: default 3; .step: default from its heights); "
+        "a mesh also takes 'adaptive' (2, 3 and 5 mm sheets, thin where its sections change fast).",
     )(f)
     f = click.option(
         "--fit", type=click.Choice(["mid", "inside", "outside"]), default=None, expose_value=False, callback=_keep,
@@ -78,6 +79,23 @@ def _model_options(f, many: bool = False):
     path = click.Path(dir_okay=False, path_type=Path)
     f = click.argument("models", nargs=-1, required=True, type=path, metavar="MODEL...")(f) if many else click.argument("model", type=path)(f)
     return f
+
+
+class _Thickness(click.ParamType):
+    """mm, or ``adaptive`` (a mesh's sheets chosen from 2, 3 and 5 mm stock)."""
+
+    name = "MM|adaptive"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float) or value == "adaptive":
+            return value
+        try:
+            return float(value)
+        except ValueError:
+            self.fail(f"{value!r} is not a number of mm or 'adaptive'", param, ctx)
+
+
+_THICKNESS = _Thickness()
 
 
 def _many(f):

@@ -71,6 +71,8 @@ def _drawing(path: Path, stack: str | None, thickness: float | None, fit: str | 
         raise ModelFileError(f"{path} is a drawing, which makes one Stack named 'stack': leave out --stack {stack}")
     reader = getattr(importers, DRAWINGS[path.suffix.lower()])
     options = {} if thickness is None and reader is not importers.import_step else {"thickness": thickness}
+    if thickness == "adaptive" and reader is not importers.import_mesh:
+        raise ModelFileError(f"{path}: --thickness adaptive is for meshes (.stl, .3mf, .obj, .ply); give the sheets' mm")
     if reader is importers.import_mesh:
         options.update({k: v for k, v in (("fit", fit), ("scale", scale)) if v is not None})
     elif scale is not None:

@@ -36,20 +36,26 @@ MIN_VOLUME = 1e-3
 """mm^3: an object enclosing less is flat or empty."""
 
 
-def import_mesh(path, stack=None, *, thickness: float = 3.0, fit: str = "mid", scale: float = 1.0,
-                name: str | None = None, margin: float = MARGIN):
+def import_mesh(path, stack=None, *, thickness: float | str = 3.0, fit: str = "mid", scale: float = 1.0,
+                name: str | None = None, margin: float = MARGIN, stock=(2.0, 3.0, 5.0), sheets: int | None = None):
     """Read a mesh file into a Stack (made, or ``stack`` added to), and return it.
 
     Args:
         path: a .stl, .3mf, .obj or .ply file, in mm.
         stack: a Stack to add the bodies to, where the file puts them. Defaults to a new one.
-        thickness: for a new Stack, its sheets' thickness, mm. Defaults to 3.
+        thickness: for a new Stack, its sheets' thickness, mm, or ``"adaptive"``: a thickness
+            from ``stock`` for each sheet, bottom up, thin where the sections change fast and
+            thick where they do not (``stackcad.model.stairs.adaptive_sheets``). Defaults to 3.
         fit: how each sheet is taken from the mesh's sections in it: "mid", "inside" or
             "outside" (``Stack.add``). Defaults to "mid".
         scale: multiplies every coordinate (0.1 for a file in cm... 25.4 for inches). Defaults to 1.
         name: the new Stack's name (default: the file's stem); with ``stack``, a prefix for
             the part names.
         margin: mm of sheet round the mesh in a new Stack. Defaults to 5.
+        stock: with ``thickness="adaptive"``, the thicknesses one can buy, mm; each needs a
+            material profile (a shipped one: 2, 3 and 5 mm acrylic). Defaults to (2, 3, 5).
+        sheets: with ``thickness="adaptive"``, the most sheets to use. Defaults to as many as
+            uniform sheets of the middle stock thickness take.
 
     Raises:
         DrawingError: the file cannot be read, or an object in it is bad (see the module);
@@ -66,6 +72,10 @@ def import_mesh(path, stack=None, *, thickness: float = 3.0, fit: str = "mid", s
     lo = np.min([m.bounds[0] for _, m in objects], axis=0)
     hi = np.max([m.bounds[1] for _, m in objects], axis=0)
     if stack is None:
+        adaptive = thickness == "adaptive"
+        if adaptive:
+            stock = _stock(stock, file)
+            thickness = sorted(stock)[len(stock) // 2]
         thickness = _positive(thickness, "thickness", file, "give the sheets' thickness in mm, e.g. --thickness 3")
         (dx, dy), size = work_area((lo[0], lo[1], hi[0], hi[1]), margin)
         if max(size) > MAX_SIZE:
@@ -81,7 +91,10 @@ def import_mesh(path, stack=None, *, thickness: float = 3.0, fit: str = "mid", s
                                f"{MAX_SHEETS}: give thicker sheets or --scale it down")
         for _, m in objects:
             m.apply_translation((dx, dy, -lo[2]))
-        stack = Stack(thickness=[thickness] * n, size=size, name=name or path.stem)
+        layers = [thickness] * n
+        if adaptive:
+            layers = _adaptive(objects, stock, n if sheets is None else sheets, file)
+        stack = Stack(thickness=layers, size=size, name=name or path.stem)
         prefix = ""
     else:
         prefix = f"{name}." if name else ""
@@ -228,6 +241,41 @@ def _open_edges(m) -> np.ndarray:
     import trimesh
 
     return m.edges_sorted[trimesh.grouping.group_rows(m.edges_sorted, require_count=1)]
+
+
+def _stock(stock, file: str) -> list[float]:
+    """The stock thicknesses, each with a shipped material profile, or a DrawingError naming those without."""
+    from ..errors import ProfileError
+    from ..machine.profiles import material_for
+
+    try:
+        given = sorted({_positive(t, "a stock thickness", file, "give e.g. stock=(2, 3, 5)") for t in stock})
+    except TypeError:
+        raise DrawingError(f"{file}: stock must be the sheet thicknesses one can buy, mm, e.g. (2, 3, 5)") from None
+    missing = []
+    for t in given:
+        try:
+            material_for(t)
+        except ProfileError:
+            missing.append(f"{t:g} mm")
+    if missing or not given:
+        raise DrawingError(
+            f"{file}: no material profile for stock {', '.join(missing) or '(none given)'}: adaptive sheets need "
+            f"one per thickness (shipped: 2, 3 and 5 mm acrylic); leave the thickness out, or add a profile "
+            f"(docs/profiles.md)"
+        )
+    return given
+
+
+def _adaptive(objects, stock: list[float], most: int, file: str) -> list[float]:
+    from ..model.stairs import TriMesh, adaptive_sheets
+
+    v = np.vstack([m.vertices for _, m in objects])
+    base = np.cumsum([0] + [len(m.vertices) for _, m in objects[:-1]])
+    f = np.vstack([m.faces + b for (_, m), b in zip(objects, base)])
+    if not isinstance(most, int) or isinstance(most, bool) or not 1 <= most <= MAX_SHEETS:
+        raise DrawingError(f"{file}: sheets must be a whole number from 1 to {MAX_SHEETS}, got {most!r}")
+    return adaptive_sheets(TriMesh.of(v, f), stock, most)
 
 
 def _positive(value, what: str, file: str, fix: str) -> float:

@@ -22,6 +22,7 @@ OCCT shape is made per triangle or per section.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -377,3 +378,59 @@ def losses(bodies, parts: dict, boundaries: list[float]) -> list[dict]:
         out.append({"body": body.name, "parts": [p.name for p in stepped], "fit": "/".join(fits),
                     **total.to_dict(), "text": total.describe(body.name)})
     return out
+
+
+GRID_STEP = 0.25
+"""mm: the heights adaptive sheets are planned on (sections every quarter millimetre)."""
+
+
+def adaptive_sheets(mesh: TriMesh, stock, most: int) -> list[float]:
+    """Thicknesses, bottom up, from ``stock``, for at most ``most`` sheets over the mesh's
+    height: the plan whose worst sheet strays least from the mesh, found by bisecting that
+    bound. For each bound, sheets are laid bottom up, each the thickest of ``stock`` whose
+    mid-height section stays within the bound of every section inside it, else the thinnest.
+    """
+    stock = sorted({float(t) for t in stock}, reverse=True)
+    z = mesh.vertices[:, 2]
+    z0, height = float(z.min()), float(z.max() - z.min())
+    grid = z0 + (np.arange(int(np.ceil(height / GRID_STEP))) + 0.5) * GRID_STEP
+    cut = sections(mesh, grid)
+    shapes = [clean(unary_union(list(s.values()))) if s else None for s in cut]
+    near: dict[tuple[int, int], float] = {}
+
+    def apart(i: int, j: int) -> float:
+        """Horizontal distance between the sections at grid heights i and j."""
+        key = (min(i, j), max(i, j))
+        if key not in near:
+            a, b = shapes[key[0]], shapes[key[1]]
+            if a is None or b is None:
+                other = a if b is None else b
+                near[key] = 0.0 if other is None else math.sqrt(other.area / math.pi)
+            else:
+                near[key] = shapely.hausdorff_distance(a.boundary, b.boundary)
+        return near[key]
+
+    def stray(bottom: float, t: float) -> float:
+        lo = int(np.clip(round((bottom - z0) / GRID_STEP), 0, len(grid)))
+        hi = int(np.clip(round((bottom + t - z0) / GRID_STEP), lo + 1, len(grid)))
+        mid = int(np.clip((lo + hi) // 2, 0, len(grid) - 1))
+        return max((apart(mid, k) for k in range(lo, min(hi, len(grid)))), default=0.0)
+
+    def lay(bound: float) -> list[float]:
+        out, at = [], z0
+        while at < z0 + height - 1e-6 and len(out) <= most:
+            t = next((t for t in stock if stray(at, t) <= bound), stock[-1])
+            out.append(t)
+            at += t
+        return out
+
+    low, high = 0.0, float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))  # no section strays further
+    best = lay(high)  # the thickest stock throughout: the fewest sheets there can be
+    for _ in range(30):
+        bound = (low + high) / 2
+        plan = lay(bound)
+        if len(plan) <= most:
+            best, high = plan, bound
+        else:
+            low = bound
+    return best
