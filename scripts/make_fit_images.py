@@ -64,8 +64,12 @@ def _stair(ax, stack, name: str, colour: str) -> None:
 
 def fit_picture(fit: str, path: Path, thickness=3.0, stock=None) -> None:
     solid = pawn()
-    stack = stackcad.Stack(thickness=thickness, stock=stock, size=(30, 30), extent=solid) if stock else None
-    if stack is None:
+    if stock:
+        from stackcad.model.slicing import tessellated
+        from stackcad.model.stairs import adaptive_sheets
+
+        stack = stackcad.Stack(thickness=adaptive_sheets(tessellated(solid, 0.01), stock, 10), size=(30, 30))
+    else:
         stack = stackcad.Stack(sheets=10, thickness=thickness, size=(30, 30))
     stack.add(solid, "pawn", fit=fit)
     (lost,) = stack.fit_losses()
@@ -92,6 +96,7 @@ if __name__ == "__main__":
     IMAGES.mkdir(parents=True, exist_ok=True)
     for fit in ("mid", "inside", "outside"):
         fit_picture(fit, IMAGES / f"fit-{fit}.png")
+    fit_picture("mid", IMAGES / "fit-adaptive.png", stock=(2.0, 3.0, 5.0))
     ring = stackcad.import_mesh(ROOT / "examples" / "captive_ring.stl", thickness=3)
     save_preview(ring, IMAGES / "captive_ring.png")
     print("wrote docs/images/captive_ring.png")

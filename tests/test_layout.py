@@ -28,7 +28,7 @@ RANK = {
     "model": 2,
     "machine": 2,
     "simulate": 3,
-    "importers": 3,  # drawings in (SVG, DXF, STEP): builds Stacks from model/, process/, errors
+    "importers": 3,  # drawings and meshes in (SVG, DXF, STEP, STL...): builds Stacks from model/, machine/, process/, errors
     "plan": 4,
     "job": 5,
     "preview": 6,
