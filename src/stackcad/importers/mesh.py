@@ -157,10 +157,16 @@ def read_mesh(path: Path) -> list[tuple[str, object]]:
             i = int(np.flatnonzero(bad)[0])
             raise DrawingError(f"{file}: object '{node}' has {int(bad.sum())} vertices that are not finite numbers "
                                f"(the first, vertex {i}, is ({', '.join(f'{c:g}' for c in v[i])})): export it again")
-        m = trimesh.Trimesh(vertices=v, faces=np.asarray(m.faces), process=True, validate=True)
-        m.apply_transform(transform)
-        out += _bodies(m, node, file, pieces)
-    return out
+        if not np.allclose(transform, np.eye(4)):
+            m.apply_transform(transform)
+        m.merge_vertices()  # in place: a second copy of a million faces would double the peak
+        m.update_faces(m.nondegenerate_faces())
+        with np.errstate(invalid="ignore", divide="ignore"):  # trimesh's centre of mass of a flat mesh
+            out += _bodies(m, node, file, pieces)
+        m._cache.clear()  # its adjacency and edges: hundreds of MB for a million faces
+    del raw, scene
+    # only vertices and faces go on: trimesh's caches (adjacency, edges) would stay with each part
+    return [(label, trimesh.Trimesh(b.vertices, b.faces, process=False)) for label, b in out]
 
 
 def _stl_count(path: Path, size: int) -> None:
@@ -181,11 +187,14 @@ def _bodies(m, name: str, file: str, split: bool) -> list[tuple[str, object]]:
     the piece around them as cavities; each checked closed and with volume."""
     import trimesh
 
-    pieces = list(m.split(only_watertight=False, repair=False)) if split else [m]  # repairs are _closed's, and said
-    if not pieces:
+    if not split or _pieces(m) == 1:
         pieces = [m]
+    else:  # repairs are _closed's, and said
+        pieces = list(m.split(only_watertight=False, repair=False))
+        del m
     for piece in pieces:
-        trimesh.repair.fix_winding(piece)
+        if not piece.is_winding_consistent:
+            trimesh.repair.fix_winding(piece)
     outer = [p for p in pieces if p.volume >= 0 or not _inside_any(p, pieces)]
     voids = [p for p in pieces if not any(p is o for o in outer)]
     for p in outer:
@@ -198,6 +207,23 @@ def _bodies(m, name: str, file: str, split: bool) -> list[tuple[str, object]]:
         label = name if len(outer) == 1 else f"{name}.{i}"
         out.append((label, _closed(body, label, file)))
     return out
+
+
+def _pieces(m) -> int:
+    """How many pieces a mesh falls into, joined through shared vertices: cheaper than
+    trimesh's edge adjacency for a million faces (pieces that touch at a vertex count as one)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    f = m.faces
+    a = np.concatenate([f[:, 0], f[:, 1]])
+    b = np.concatenate([f[:, 1], f[:, 2]])
+    n = len(m.vertices)
+    graph = coo_matrix((np.ones(len(a), dtype=np.int8), (a, b)), shape=(n, n))
+    used = np.zeros(n, dtype=bool)
+    used[f.ravel()] = True
+    count, labels = connected_components(graph, directed=False)
+    return len(np.unique(labels[used]))
 
 
 def _inside_any(p, pieces) -> bool:

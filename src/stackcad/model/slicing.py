@@ -22,9 +22,13 @@ from .sheetmap import ExactEdge, Region, SheetMap
 FIT_HINT = "or stair-step it with fit='mid' ('inside', 'outside'): stack.add(..., fit=), import_step(..., fit=), build --fit"
 
 
-class NotPrism(PartError):
-    """A solid that is not a prism on the sheets: a side face that is not vertical, or a flat
-    face inside a sheet. ``stack.add(..., fit=)`` stair-steps it instead."""
+def not_prism(message: str) -> PartError:
+    """The PartError for a solid that is not a prism on the sheets (a side face that is not
+    vertical, a flat face inside a sheet), marked so ``stack.add(..., fit=)`` stair-steps it
+    instead; its type stays PartError, as every refusal of a part's shape is."""
+    error = PartError(message)
+    error.not_prism = True
+    return error
 
 NORMAL_TOL = 1e-6
 """|n_z| below this is vertical, above 1 - this is horizontal."""
@@ -69,7 +73,7 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
             b = _boundary_index(c.Z, boundaries, snap)
             if b is None:
                 sheet = _sheet_at(c.Z, boundaries)
-                raise (NotPrism if sheet is not None else PartError)(
+                raise (not_prism if sheet is not None else PartError)(
                     f"part '{name}' has a horizontal face at z = {c.Z:.3f} mm inside sheet {sheet} "
                     f"(sheet boundaries {boundaries[sheet]:.3f} and {boundaries[sheet + 1]:.3f}) at "
                     f"{fmt_point(c.X, c.Y)}: snap it to a sheet boundary, e.g. build it with "
@@ -84,7 +88,7 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
         else:
             sheet = _sheet_at(c.Z, boundaries)
             where = f"sheet {sheet}" if sheet is not None else f"z = {c.Z:.2f} mm"
-            raise NotPrism(
+            raise not_prism(
                 f"part '{name}' has a {kind} side face in {where} at {fmt_point(c.X, c.Y)}: "
                 f"laser cuts are vertical, so side faces must be vertical (remove the taper, "
                 f"chamfer or fillet on edges that are not vertical, {FIT_HINT})"
@@ -124,8 +128,8 @@ def slice_fitted(name: str, shape, boundaries: list[float], tolerance: float, sn
         return stair_part(name, TriMesh.of(shape.vertices, shape.faces), None, boundaries, tolerance, fit)
     try:
         return slice_part(name, shape, boundaries, tolerance, snap)
-    except NotPrism:
-        if fit is None:
+    except PartError as e:
+        if fit is None or not getattr(e, "not_prism", False):
             raise
     return stair_part(name, tessellated(shape, tolerance), None, boundaries, tolerance, fit)
 
