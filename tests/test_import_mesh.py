@@ -229,3 +229,21 @@ def test_a_torus_through_a_bar_comes_out_loose(tmp_path):
     outcome = stack.compile().verify()
     assert outcome.ok, outcome
     assert sorted(len(p.bodies) for p in outcome.pieces if p.bodies) == [1, 1]
+
+
+def test_mesh_options_are_refused_where_they_mean_nothing(tmp_path):
+    from stackcad.cli.modelfile import load_stacks
+    from stackcad.errors import ModelFileError
+
+    script = tmp_path / "m.py"
+    script.write_text("from stackcad import Stack\nstack = Stack()\n")
+    with pytest.raises(ModelFileError, match="--fit is for drawings and meshes"):
+        load_stacks(script, fit="mid")
+    svg = ROOT / "examples" / "dial.svg"
+    with pytest.raises(ModelFileError, match="--scale is for meshes"):
+        load_stacks(svg, scale=2.0)
+    with pytest.raises(ModelFileError, match="--thickness adaptive is for meshes"):
+        load_stacks(svg, thickness="adaptive")
+    stl = _two_boxes(tmp_path / "pair.stl")
+    (stack,) = load_stacks(stl, thickness=2.0, fit="outside", scale=2.0).values()
+    assert len(stack.sheets) == 6 and stack.parts[0].footprints[0].area == pytest.approx(400)

@@ -28,8 +28,8 @@ from .shapes import MARGIN, part_names, work_area
 MESHES = (".stl", ".3mf", ".obj", ".ply")
 """Suffixes read as meshes."""
 MAX_FACES = 2_000_000
-"""Most triangles a mesh may have: at 2 million, reading and sectioning take about a minute
-and under 1 GB (docs/fit.md); decimate a larger mesh first."""
+"""Most triangles a mesh may have. A million take about 0.8 GB at peak to read and section
+(benchmarks/bench_mesh.py), so this bounds memory near 1.6 GB; decimate a larger mesh first."""
 MAX_BYTES = 400_000_000
 """Largest mesh file read (an ASCII STL of 2 million triangles is about 400 MB)."""
 MIN_VOLUME = 1e-3
