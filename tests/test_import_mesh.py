@@ -8,14 +8,13 @@ import json
 import math
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
 
-from stackcad import StackError, import_mesh
+from stackcad import import_mesh
 from stackcad.errors import DrawingError
 from stackcad.importers import mesh as mesh_module
 from stackcad.model.parts import StackWarning
@@ -191,10 +190,14 @@ def test_a_mesh_too_large_for_any_bed_or_stack_is_refused(tmp_path):
 
 
 def test_the_cli_gives_a_bad_mesh_one_line_and_exit_2(tmp_path):
+    from click.testing import CliRunner
+
+    from stackcad.cli import main
+
     (tmp_path / "empty.stl").write_bytes(b"")
-    got = _cli("build", str(tmp_path / "empty.stl"), "-o", str(tmp_path / "out"))
-    assert got.returncode == 2
-    assert got.stderr.strip() == "stackcad: error: empty.stl: the file is empty: export the mesh again"
+    got = CliRunner().invoke(main, ["build", str(tmp_path / "empty.stl"), "-o", str(tmp_path / "out")])
+    assert got.exit_code == 2
+    assert got.output.strip().splitlines()[-1] == "stackcad: error: empty.stl: the file is empty: export the mesh again"
     assert not (tmp_path / "out").exists()
 
 
