@@ -42,6 +42,10 @@ at mid-height)."""
 EDGE = 1e-4
 """mm: the end samples sit this far inside the sheet, so a flat face on a boundary counts
 for the sheet it bounds, not for both."""
+SAME = 0.05
+"""mm: a sheet's footprint that strays no further than this from the one below takes that
+one's outline, so the planner cuts both in one pass as it does a prism's (a mesh's mirrored
+sections, e.g. a torus's above and below its middle, differ by their facets)."""
 MERGE = 1e-6
 """mm: vertices closer than this are one (OCCT tessellates each face with its own copy of
 the shared edges' points)."""
@@ -298,8 +302,23 @@ def footprints(mesh: TriMesh, boundaries: list[float], fit: str, tolerance: floa
                 continue
             fp = clean(shapely.simplify(fp, tolerance / 2, preserve_topology=True))
             if fp.area > TOUCH:
-                out.setdefault(label, {})[k] = fp
+                below = out.get(label, {}).get(k - 1)
+                out.setdefault(label, {})[k] = below if below is not None and _same(fp, below, fit) else fp
     return out
+
+
+def _same(fp, below, fit: str) -> bool:
+    """Whether ``below`` may stand for ``fp``: within :data:`SAME` of it everywhere, and for
+    ``inside`` (``outside``) no larger (smaller), so the fit's promise holds."""
+    if abs(fp.area - below.area) > SAME * max(fp.length, below.length):
+        return False
+    if shapely.hausdorff_distance(fp.boundary, below.boundary) > SAME:
+        return False
+    if fit == "inside":
+        return below.difference(fp).area <= 1e-6
+    if fit == "outside":
+        return fp.difference(below).area <= 1e-6
+    return True
 
 
 def _combine(geoms: list, fit: str):
