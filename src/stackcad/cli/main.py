@@ -63,8 +63,18 @@ def _model_options(f, many: bool = False):
         help="Staging: fewest stage breaks, the least laser time and manual steps, or one sheet per stage."
     )(f)
     f = click.option(
-        "--thickness", type=float, default=None, expose_value=False, callback=_keep,
-        help="Sheet thickness in mm for a drawing (.svg, .dxf: default 3; .step: default from its heights).",
+        "--thickness", type=_THICKNESS, default=None, expose_value=False, callback=_keep,
+        help="Sheet thickness in mm for a drawing (.svg, .dxf, a mesh: default 3; .step: default from its heights); "
+        "a mesh also takes 'adaptive' (2, 3 and 5 mm sheets, thin where its sections change fast).",
+    )(f)
+    f = click.option(
+        "--fit", type=click.Choice(["mid", "inside", "outside"]), default=None, expose_value=False, callback=_keep,
+        help="A mesh (.stl, .3mf, .obj, .ply) or a curved .step: each sheet takes the section at mid-height, "
+        "the common part of its sections, or their union (default for a mesh: mid).",
+    )(f)
+    f = click.option(
+        "--scale", type=float, default=None, expose_value=False, callback=_keep,
+        help="A mesh: multiply its coordinates to get mm (25.4 for inches). Default 1.",
     )(f)
     f = click.option(
         "--limit", "limits", multiple=True, metavar="NAME=VALUE", expose_value=False, callback=_limits,
@@ -75,12 +85,29 @@ def _model_options(f, many: bool = False):
     return f
 
 
+class _Thickness(click.ParamType):
+    """mm, or ``adaptive`` (a mesh's sheets chosen from 2, 3 and 5 mm stock)."""
+
+    name = "MM|adaptive"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float) or value == "adaptive":
+            return value
+        try:
+            return float(value)
+        except ValueError:
+            self.fail(f"{value!r} is not a number of mm or 'adaptive'", param, ctx)
+
+
+_THICKNESS = _Thickness()
+
+
 def _many(f):
     return _model_options(f, many=True)
 
 
 def _keep(ctx, param, value):
-    """Options the commands pass on without naming them (the drawing's --thickness)."""
+    """Options the commands pass on without naming them (the drawing's --thickness, --fit, --scale)."""
     ctx.ensure_object(dict)[param.name] = value
     return value
 
@@ -118,9 +145,9 @@ def _read(model: Path, stack_name: str | None) -> dict:
         return {job.name: job}
     from .modelfile import load_stacks
 
-    thickness = (click.get_current_context().obj or {}).get("thickness")
+    given = click.get_current_context().obj or {}
     try:
-        return load_stacks(model, stack_name, thickness=thickness)
+        return load_stacks(model, stack_name, thickness=given.get("thickness"), fit=given.get("fit"), scale=given.get("scale"))
     except SystemExit as e:  # the model's own sys.exit(): it is no build, successful or not
         raise ModelFileError(
             f"{_line_in(model, e)}: the model called sys.exit({e.code!r}) instead of defining its Stacks: "
