@@ -196,6 +196,9 @@ def test_no_module_over_600_lines(name):
 IMPORT_NAME = {"bd_warehouse": "bd_warehouse"}
 # imported directly but installed by a declared dependency (build123d brings its OCP build)
 PROVIDED_BY = {"OCP": "build123d"}
+# declared because a dependency needs them at run time without declaring them itself
+# (trimesh's scene graph and face adjacency use networkx)
+NEEDED_BY = {"networkx": "trimesh"}
 
 
 def _third_party_imports() -> dict[str, list[str]]:
@@ -226,7 +229,7 @@ def _declared(extras: bool = False) -> set[str]:
 
 def test_every_declared_dependency_is_imported():
     used = _third_party_imports()
-    dead = sorted(_declared() - set(used) - set(PROVIDED_BY.values()))
+    dead = sorted(_declared() - set(used) - set(PROVIDED_BY.values()) - set(NEEDED_BY))
     assert not dead, f"declared in pyproject.toml but imported nowhere in src/ or masters/: {dead}"
 
 
