@@ -27,7 +27,7 @@ from ..errors import StackError
 from ..job.report import MIN_JOINT_N, final_pieces, joints, visible_heals
 from ..preview import body_colours, to_svg
 from ..preview.job import removals
-from ..process.ops import piece_text, sheets_text
+from ..process.ops import piece_text, sheets_text, thickness_text
 from . import drawings, table
 from .drawings import colour_name
 from .files import set_files
@@ -115,8 +115,8 @@ def _works(job: Job, sets: list[PenSet], machine: Machine, name: str, formats: l
 
 
 def _summary(job: Job, works: list[StageWork], machine: Machine, material: Material) -> str:
-    thick = sorted({m.thickness for m in job.sheet_maps})
-    sheets = f"{len(job.sheet_maps)} sheets of {'/'.join(f'{t:g}' for t in thick)} mm"
+    n = len(job.sheet_maps)
+    sheets = f"{n} sheet{'s' if n != 1 else ''} ({thickness_text(job.thicknesses)})"
     n_sets = sum(len(w.sets) for w in works)
     laser = duration_text(sum(s.seconds for w in works for s in w.sets))
     return (f"{sheets}, {len(job.bodies)} bod{'ies' if len(job.bodies) != 1 else 'y'}; "

@@ -17,7 +17,7 @@ import math
 from collections import Counter
 from dataclasses import dataclass
 
-from ..process.ops import KINDS, Stage, piece_text, stack_height, step_sentences
+from ..process.ops import KINDS, Stage, piece_text, stack_height, step_sentences, thickness_text
 from ..process.ops import stage_steps as steps_of
 
 MIN_JOINT_N = 10.0
@@ -129,8 +129,9 @@ def report(job, outcome=None) -> str:
     """The job as text: what it does, how strong its joints are, what to watch."""
     p = job.process
     lines = [
-        f"job '{job.name}': {len(job.sheet_maps)} sheets ({', '.join(f'{t:g}' for t in job.thicknesses)} mm), "
-        f"{len(job.bodies)} bodies, material {job.material}, machine {job.machine}"
+        f"job '{job.name}': {len(job.sheet_maps)} sheet{'s' if len(job.sheet_maps) != 1 else ''} "
+        f"({thickness_text(job.thicknesses)}), "
+        f"{len(job.bodies)} bod{'ies' if len(job.bodies) != 1 else 'y'}, material {job.material}, machine {job.machine}"
     ]
     counts = Counter(op.kind for op in job.ops)
     lines.append("operations: " + ", ".join(f"{counts[k]} {k}" for k in KINDS) + f" ({len(job.ops)} in all)")

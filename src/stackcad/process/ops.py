@@ -19,6 +19,7 @@ direction of travel through ``points`` (for a closed counter-clockwise path, lef
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal, Sequence
 
@@ -287,18 +288,30 @@ def piece_text(piece: dict) -> str:
 
 
 def lay_text(steps: Sequence[dict]) -> str:
-    """Laying consecutive sheets, as one sentence."""
-    sheets = [s["sheet"] for s in steps]
-    thick = sorted({s["thickness"] for s in steps})
-    what = sheets_text(sheets)
-    if len(thick) == 1:
-        size = _mm(thick[0]) + (" each" if len(sheets) > 1 else "")
-    else:
-        size = "/".join(_mm(t) for t in thick)
-    order = ", bottom first," if len(sheets) > 1 else ","
+    """Laying consecutive sheets, as one sentence, each sheet's thickness named bottom first."""
+    what = sheets_text([s["sheet"] for s in steps])
+    size = thickness_text({s["sheet"]: s["thickness"] for s in steps})
+    order = ", bottom first," if len(steps) > 1 else ","
     if steps[0]["on"] == "bed":
         return f"Lay {what} ({size}) on the bed{order} aligned to the origin corner."
     return f"Lay {what} ({size}) on top{order} aligned with the sheets below."
+
+
+def thickness_text(thickness: Mapping[int, float] | Sequence[float]) -> str:
+    """Each sheet's thickness, bottom first, runs of one thickness together: ``"3 mm"`` (one
+    sheet), ``"3 mm each"`` (all alike), ``"sheet 0: 5 mm, sheets 1-3: 3 mm"``. ``thickness``
+    maps sheet to mm, or lists them from sheet 0: the operator must not lay the wrong one."""
+    by_sheet = dict(thickness) if isinstance(thickness, Mapping) else dict(enumerate(thickness))
+    sheets = sorted(by_sheet)
+    if len(set(by_sheet.values())) == 1:
+        return _mm(by_sheet[sheets[0]]) + (" each" if len(sheets) > 1 else "")
+    runs: list[list[int]] = []
+    for sheet in sheets:
+        if runs and runs[-1][-1] == sheet - 1 and by_sheet[runs[-1][-1]] == by_sheet[sheet]:
+            runs[-1].append(sheet)
+        else:
+            runs.append([sheet])
+    return ", ".join(f"{sheets_text(run)}: {_mm(by_sheet[run[0]])}" for run in runs)
 
 
 def sheets_text(sheets: Sequence[int]) -> str:
