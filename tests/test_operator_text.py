@@ -7,8 +7,10 @@ lid's sheet is laid in a stage of its own after the surplus inside the walls com
 
 from __future__ import annotations
 
+import json
 import re
 from html import unescape
+from pathlib import Path
 
 import pytest
 from build123d import Pos, Rectangle
@@ -67,3 +69,30 @@ def test_every_text_lays_each_sheet_at_its_thickness(case, tmp_path):
             assert re.match(r"Lay (sheet \d+ \(\d+ mm\)|sheets [\d-]+ \((sheets? [\d-]+: \d+ mm(, )?)+\))", lay), (name, lay)
     assert f"job 'box': {header}" in report
     assert header in sheet
+
+
+def test_stages_are_numbered_from_1_wherever_a_person_reads(tmp_path):
+    """verify, the report and README.txt call the one break "after stage 1"; job.json keeps
+    the 0-based index."""
+    from click.testing import CliRunner
+
+    from stackcad.cli import EXIT_OK, main
+
+    model = tmp_path / "box.py"
+    model.write_text(
+        "import sys\n"
+        f"sys.path.insert(0, {str(Path(__file__).parent)!r})\n"
+        "from test_operator_text import boxed\n"
+        "stack = boxed([3, 3, 3])\n"
+    )
+    out = CliRunner().invoke(main, ["verify", str(model)])
+    assert out.exit_code == EXIT_OK, out.output
+    assert "removed after stage 1: surplus in sheet 1" in out.output
+    assert not re.search(r"stage 0\b", out.output)
+    built = CliRunner().invoke(main, ["build", str(model), "-o", str(tmp_path / "out")])
+    assert built.exit_code == EXIT_OK, built.output
+    readme = (tmp_path / "out" / "README.txt").read_text()
+    for text in (built.output, readme):
+        assert "stage 2" in text.lower() and not re.search(r"stage 0\b", text, re.IGNORECASE)
+    job = json.loads((tmp_path / "out" / "job.json").read_text())
+    assert [s["index"] for s in job["stages"]] == [0, 1]

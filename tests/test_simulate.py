@@ -423,7 +423,7 @@ def test_summary_lists_pieces_removals_and_problems():
     assert text[0] == "FAILS: 1 error(s)"
     assert "piece 0: body 'box' in sheets 0-1" in text[1]
     assert "piece 1: body 'box' in sheet 2" in text[2]
-    assert sum(line.startswith("  removed after stage 0: surplus") for line in text) == 1  # the cavity only
+    assert sum(line.startswith("  removed after stage 1: surplus") for line in text) == 1  # the cavity only
     assert text[-1].startswith("  error (split body): body 'box' falls into 2 pieces: sheets 1")
 
 

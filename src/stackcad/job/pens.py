@@ -243,13 +243,13 @@ def _passes(op: Op, stage: Stage, job: "Job", speed: float | None = None) -> lis
     missing = [s for s in sheets if s not in stage.sheets]
     if op.sheet not in stage.sheets or missing:
         raise PlanError(
-            f"op {op.id} ({op.kind} at sheet {op.sheet}) reaches sheets that stage {stage.index} does not hold "
+            f"op {op.id} ({op.kind} at sheet {op.sheet}) reaches sheets that stage {stage.index + 1} does not hold "
             f"(it holds {stage.sheets})"
         )
     path = Toolpath(op.id, tuple(op.points), op.closed)
     if op.kind == "weld":
         if op.sheet - 1 not in stage.sheets:
-            raise PlanError(f"op {op.id}: a weld at sheet {op.sheet} needs sheet {op.sheet - 1} below it in stage {stage.index}")
+            raise PlanError(f"op {op.id}: a weld at sheet {op.sheet} needs sheet {op.sheet - 1} below it in stage {stage.index + 1}")
         return [(_Setting("weld", sheets, op.sheet - 1, 0.0, speed), path)]
     if op.kind != "heal":
         return [(_Setting(op.kind, sheets, None, 0.0, speed), path)]

@@ -175,7 +175,7 @@ def check_job(d, source: str = "job.json") -> None:
         if present != list(range(len(present))):
             raise r.fail(p + ".sheets", f"must be the sheets 0..top in order, got {present}")
         if i and len(present) < len(stage_sheets[i - 1]):
-            raise r.fail(p + ".sheets", f"hold fewer sheets than stage {i - 1}: a stage adds sheets on top, never takes any away")
+            raise r.fail(p + ".sheets", f"hold fewer sheets than stages[{i - 1}]: a stage adds sheets on top, never takes any away")
         stage_sheets[index] = set(present)
         for key in ("instructions", "reason"):
             if key in st:
@@ -202,7 +202,7 @@ def check_job(d, source: str = "job.json") -> None:
         kind = r.string(op["kind"], p + ".kind", KINDS)
         sheet = r.int_(op["sheet"], p + ".sheet", sheet_ids, "sheet")
         if sheet not in stage_sheets[stage]:
-            raise r.fail(p + ".sheet", f"is {sheet}, but stage {stage} holds sheets 0..{max(stage_sheets[stage])} only")
+            raise r.fail(p + ".sheet", f"is {sheet}, but stages[{stage}] holds sheets 0..{max(stage_sheets[stage])} only")
         if kind == "weld" and sheet < 1:
             raise r.fail(p + ".sheet", "is 0, but a weld names the upper sheet of the interface it welds (1 or more)")
         r.string(op.get("side"), p + ".side", ("left", "right"), null=True)

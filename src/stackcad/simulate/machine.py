@@ -169,7 +169,7 @@ class Machine:
         if op.kind not in KINDS:
             return f"unknown kind {op.kind!r}"
         if op.sheet not in stage.sheets:
-            return f"sheet {op.sheet} is not in the stack in stage {stage.index}"
+            return f"sheet {op.sheet} is not in the stack in stage {stage.index + 1}"
         if op.kind in ("release", "heal") and op.side not in SIDES:
             return f"a {op.kind} needs side 'left' or 'right', not {op.side!r}"
         if op.kind != "release" and len(op.points) < 2:
@@ -178,7 +178,7 @@ class Machine:
             return "a weld needs sheet >= 1 (the upper sheet of the welded interface)"
         if op.kind == "heal" and op.sheet != stage.top:
             return (
-                f"sheet {op.sheet} is not the top sheet of stage {stage.index}: sheet "
+                f"sheet {op.sheet} is not the top sheet of stage {stage.index + 1}: sheet "
                 f"{stage.top} lies on it and takes the defocused heat; heal it in a stage "
                 f"where sheet {op.sheet} is on top"
             )

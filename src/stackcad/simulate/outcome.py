@@ -193,7 +193,7 @@ class Outcome:
             head += f", {len(self.warnings)} warning(s)"
         lines = [head]
         lines += [f"  piece {p.index}: {p.describe()}, {p.area:.1f} mm²" for p in self.pieces]
-        lines += [f"  removed after stage {stage}: {what}" for stage, what in self.removed]
+        lines += [f"  removed after stage {stage + 1}: {what}" for stage, what in self.removed]
         lines += [f"  {p.severity} ({p.kind}): {p.message}" for p in self.problems]
         return "\n".join(lines)
 
