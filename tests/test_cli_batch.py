@@ -54,6 +54,45 @@ def test_two_models_of_one_name_are_refused(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def test_thickness_in_a_mixed_batch_is_for_the_drawings_only(tmp_path, monkeypatch):
+    """``build a.py b.svg --thickness 2``: the drawing's command line has --thickness, the
+    script's not (each is the command it would be alone); without a drawing it is refused.
+    The builds themselves are stubbed: a drawing's --thickness is tested in test_importers."""
+    from concurrent.futures import Future
+
+    import importlib
+
+    batch = importlib.import_module("stackcad.cli.batch")
+    cli_main = importlib.import_module("stackcad.cli.main")  # the module, not the click group
+
+    class InProcess:  # the pool, run in this process
+        def __init__(self, *args, **kwargs):
+            pass
+
+        def submit(self, fn, args):
+            done = Future()
+            done.set_result(fn(args))
+            return done
+
+        def shutdown(self, **kwargs):
+            pass
+
+    commands = []
+    monkeypatch.setattr(batch, "ProcessPoolExecutor", InProcess)
+    monkeypatch.setattr(cli_main, "run_build", lambda args: (commands.append(args), (EXIT_OK, "", [], 0.0))[1])
+    dial = Path(__file__).parents[1] / "examples" / "dial.svg"
+    result = CliRunner().invoke(main, ["build", str(OK), str(dial), "--thickness", "2", "-o", str(tmp_path / "out")])
+    assert result.exit_code == EXIT_OK, result.output
+    assert commands == [
+        ["build", str(OK), "-o", str(tmp_path / "out" / "ok_two_sheets")],
+        ["build", str(dial), "--thickness", "2.0", "-o", str(tmp_path / "out" / "dial")],
+    ]
+    refused = CliRunner().invoke(main, ["build", str(OK), str(SCISSORS), "--thickness", "2", "-o", str(tmp_path / "x")])
+    assert refused.exit_code == EXIT_ERROR and "--thickness" in refused.output and "is for drawings" in refused.output
+    assert len(commands) == 2 and not (tmp_path / "x").exists()
+    assert "drawings only" in " ".join(CliRunner().invoke(main, ["build", "--help"]).output.split())
+
+
 class Recorder:
     def __init__(self):
         self.events = []

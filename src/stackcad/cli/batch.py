@@ -18,6 +18,7 @@ from pathlib import Path
 import click
 
 from .exits import EXIT_ERROR, OUTCOME
+from .modelfile import DRAWINGS
 
 
 @dataclass
@@ -51,9 +52,18 @@ def build_many(ctx: click.Context, models: tuple[Path, ...], output: Path | None
             param_hint="MODELS",
         )
     common = _options(ctx)
+    # --thickness is the drawings' (a script's Stack has its own): given to them alone
+    thickness = (ctx.obj or {}).get("thickness")
+    drawn = [m.suffix.lower() in DRAWINGS for m in models]
+    if thickness is not None and not any(drawn):
+        raise click.BadParameter(
+            f"is for drawings ({', '.join(DRAWINGS)}), and none is given: a model script gives its Stack's thickness",
+            param_hint="--thickness",
+        )
     batch = []
-    for model, name in zip(models, names):
+    for model, name, drawing in zip(models, names, drawn):
         args = ["build", str(model), *common]
+        args += ["--thickness", repr(thickness)] if thickness is not None and drawing else []
         args += ["-o", str(output / name)] if output is not None else []
         args += ["--preview", str(preview.with_name(f"{preview.stem}.{name}{preview.suffix}"))] if preview else []
         batch.append(Built(model, name, args))
@@ -89,7 +99,7 @@ def _context():
 
 def _options(ctx: click.Context) -> list[str]:
     """The options of this ``build`` as each model's own command line (those given only:
-    a job file refuses --stages even at its default)."""
+    a job file refuses --stages even at its default); --thickness aside, for drawings only."""
     p = ctx.params
     given = {name for name in p if ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE}
     out: list[str] = []
@@ -97,8 +107,6 @@ def _options(ctx: click.Context) -> list[str]:
                        ("stages", "--stages"), ("formats", "--format")):
         if name in given and p[name] is not None:
             out += [flag, str(p[name])]
-    thickness = (ctx.obj or {}).get("thickness")
-    out += ["--thickness", repr(thickness)] if thickness is not None else []
     out += ["--force"] if p.get("force") else []
     return out
 

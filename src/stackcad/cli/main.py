@@ -64,7 +64,10 @@ def _model_options(f, many: bool = False):
     )(f)
     f = click.option(
         "--thickness", type=float, default=None, expose_value=False, callback=_keep,
-        help="Sheet thickness in mm for a drawing (.svg, .dxf: default 3; .step: default from its heights).",
+        help=(
+            "Sheet thickness in mm for drawings (.svg, .dxf: default 3; .step: default from its heights). "
+            "In a batch it applies to the drawings only; model scripts keep their Stacks' thickness."
+        ),
     )(f)
     path = click.Path(dir_okay=False, path_type=Path)
     f = click.argument("models", nargs=-1, required=True, type=path, metavar="MODEL...")(f) if many else click.argument("model", type=path)(f)
