@@ -2,7 +2,9 @@
 
 Each one is executed with nbclient on an ipykernel of *this* interpreter (a kernel spec
 written to a temporary folder, so a ``python3`` kernel installed elsewhere on the machine
-cannot stand in for it), with the repository root as its working directory. A failing
+cannot stand in for it), with the notebook's own folder as its working directory, as
+Jupyter runs it (``jupyter lab notebooks/``, ``jupyter execute``): a notebook's paths are
+relative to the notebook, e.g. ``Path("..") / "examples"``. A failing
 cell fails the test with the cell's source and traceback. Notebooks are stored without
 outputs, so the ones in the repository never show stale results.
 """
@@ -42,7 +44,7 @@ def test_notebook_runs_without_errors(path, kernel_specs):
     nb = nbformat.read(path, as_version=4)
     km = KernelManager(kernel_name=KERNEL, kernel_spec_manager=kernel_specs)
     client = nbclient.NotebookClient(
-        nb, km=km, timeout=TIMEOUT, kernel_name=KERNEL, resources={"metadata": {"path": str(ROOT)}}
+        nb, km=km, timeout=TIMEOUT, kernel_name=KERNEL, resources={"metadata": {"path": str(path.parent)}}
     )
     try:
         client.execute()
