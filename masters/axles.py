@@ -27,7 +27,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Sequence, Union
 
-from stackcad import Stack
+from stackcad import Stack, suggest_keywords
 
 from .base import (
     Layout,
@@ -139,6 +139,7 @@ class PinJoint(Pivot):
         return self.turning
 
 
+@suggest_keywords
 def axle_with_cover(
     stack: Stack,
     at: PointLike,
@@ -195,6 +196,7 @@ def axle_with_cover(
     )
 
 
+@suggest_keywords
 def pin_joint(
     stack: Stack,
     at: PointLike,

@@ -14,7 +14,7 @@ import numbers
 from dataclasses import dataclass, field
 from typing import Iterable, Union
 
-from stackcad import Stack, StackError
+from stackcad import Stack, StackError, suggest_keywords
 
 Point = tuple[float, float]
 SheetsLike = Union[int, tuple[int, int]]
@@ -83,6 +83,7 @@ class Placed:
             out = out + k
         return out
 
+    @suggest_keywords
     def host(self, sketch, sheets: SheetsLike | None = None, name: str | None = None):
         """Extrude a host part around this master: ``sketch`` minus the keepout, related as the master needs.
 
@@ -103,10 +104,18 @@ class Placed:
             )
         part = self.stack.extrude(shape, sheets=(lo, hi), name=name)
         self._relate(part)
+        self._name_body(part)
         return part
 
     def _relate(self, part) -> None:
         """Set a new host's welded/loose relations; by default a host welds to what it touches."""
+
+    def _name_body(self, part) -> None:
+        """A host welded to the master's own parts names their body (a base, a frame), which
+        would otherwise take the name of whichever part came first: the pin, say."""
+        ours = {self.stack.part(p).name for p in self.parts.values()}
+        if self.stack.body_of(part).name in ours:
+            self.stack.name_body(part, self.stack.part(part).name)
 
     def body(self, role: str | None = None) -> str:
         """The name of the body (weld group) the part ``role`` belongs to (default: the main part)."""

@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from stackcad import Stack
+from stackcad import Stack, suggest_keywords
 
 from .base import (
     MAX_MM,
@@ -241,6 +241,7 @@ class SpurGear(Placed):
     plan: GearPlan
 
 
+@suggest_keywords
 def spur_gear(
     stack: Stack,
     at: PointLike,
@@ -313,6 +314,7 @@ class GearPair(Placed):
     normal_gap: float
 
 
+@suggest_keywords
 def gear_pair(
     stack: Stack,
     at: PointLike,

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from stackcad import Stack
+from stackcad import Stack, suggest_keywords
 
 from .axles import RIM, AxleWithCover, axle_with_cover
 from .base import (
@@ -72,6 +72,7 @@ class CrankAndLink(Placed):
     stroke: float
 
 
+@suggest_keywords
 def crank_and_link(
     stack: Stack,
     at: PointLike,

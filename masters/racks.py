@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from stackcad import Stack
+from stackcad import Stack, suggest_keywords
 
 from .base import (
     Layout,
@@ -123,6 +123,7 @@ class RackAndPinion(Placed):
     angle: float
 
 
+@suggest_keywords
 def rack_and_pinion(
     stack: Stack,
     at: PointLike,

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from stackcad import Stack
+from stackcad import Stack, suggest_keywords
 
 from .base import (
     Layout,
@@ -142,6 +142,7 @@ class RatchetAndPawl(Placed):
     pawl_angle: float
 
 
+@suggest_keywords
 def ratchet_and_pawl(
     stack: Stack,
     at: PointLike,

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from stackcad import Stack
+from stackcad import Stack, suggest_keywords
 
 from .base import (
     Layout,
@@ -57,6 +57,7 @@ class SliderInRail(Placed):
     hold: float
 
 
+@suggest_keywords
 def slider_in_rail(
     stack: Stack,
     at: PointLike,

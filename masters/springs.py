@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from stackcad import Stack
+from stackcad import Stack, suggest_keywords
 
 from .base import (
     Layout,
@@ -137,6 +137,7 @@ class Flexure(Placed):
     angle: float
 
 
+@suggest_keywords
 def flexure_spring(
     stack: Stack,
     at: PointLike,

@@ -29,7 +29,7 @@ from stackcad import Stack, StackError
 from stackcad.cli import main
 
 MASTERS_DIR = Path(masters.__file__).resolve().parent
-PUBLIC = {"Stack", "StackError", "Process"}
+PUBLIC = {"Stack", "StackError", "Process", "suggest_keywords"}
 
 
 # -- written only with stackcad's public API -------------------------------------------

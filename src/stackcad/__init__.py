@@ -1,19 +1,19 @@
 """stackcad: laser cutters that build assembled 3D objects from stacks of acrylic sheets.
 
 Public API: ``Stack`` (the model), ``Job`` (the compiled job), ``StackError`` (every
-error), and ``import_svg``, ``import_dxf``, ``import_step`` (a drawing or an assembly into
+error; ``suggest_keywords`` makes a mistyped keyword say "did you mean"), and ``import_svg``, ``import_dxf``, ``import_step`` (a drawing or an assembly into
 a Stack). build123d is imported only when geometry is first touched, so ``import stackcad``
 stays fast.
 """
 
 from __future__ import annotations
 
-from .errors import StackError
+from .errors import StackError, suggest_keywords
 from .process.constants import Process
 
 __version__ = "0.1.0"
 
-__all__ = ["Stack", "Job", "StackError", "Process", "import_svg", "import_dxf", "import_step", "__version__"]
+__all__ = ["Stack", "Job", "StackError", "Process", "suggest_keywords", "import_svg", "import_dxf", "import_step", "__version__"]
 _IMPORTERS = ("import_svg", "import_dxf", "import_step")
 
 

@@ -12,8 +12,24 @@ from .exits import EXIT_ERROR, EXIT_FAILED_VERIFY, EXIT_INTERRUPTED, EXIT_OK
 from .progress import shown
 
 
+def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one line of ours: stackcad's own (``StackWarning``) by their message,
+    others with their kind and the line that raised them; never the library's source line."""
+    text = str(message)
+    if category.__name__ != "StackWarning":
+        text = f"{category.__name__}: {text} ({filename}:{lineno})"
+    click.echo(f"stackcad: warning: {text}", err=True)
+
+
 class _Group(click.Group):
     def invoke(self, ctx):
+        import warnings
+
+        with warnings.catch_warnings():  # the command's warnings as our lines; the caller's own handler after
+            warnings.showwarning = _warning_line
+            return self._invoke(ctx)
+
+    def _invoke(self, ctx):
         try:
             return super().invoke(ctx)
         except (click.exceptions.Exit, click.exceptions.ClickException, click.exceptions.Abort):

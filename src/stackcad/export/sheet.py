@@ -236,9 +236,10 @@ def _joints(job: Job) -> ET.Element | None:
     asked = job.extras.get("weld_requests", [])
     if asked:
         parts.append(_h("h3", "Welds asked for"))
-        parts.append(_table(["parts", "sheets", "asked N", "delivered N", "weld mm"], [
-            [f"{r['parts'][0]} to {r['parts'][1]}", sheets_text(r["sheets"]), f"{r['asked_n']:g}",
-             f"{r['delivered_n']:.0f}", f"{r['mm']:.1f}"] for r in asked]))
+        parts.append(_table(["parts", "sheets", "asked N", "delivered N", "weld mm", "asked by"], [
+            [f"{r['parts'][0]} to {r['parts'][1]}", sheets_text(r["sheets"]),
+             f"{r['asked_n']:g}" if r["asked_n"] else ("none (a spiral)" if r["spiral"] else "none"),
+             f"{r['delivered_n']:.0f}", f"{r['mm']:.1f}", r.get("by", "")] for r in asked]))
     scars = visible_heals(job)
     if scars:
         parts.append(_h("p", "Healed lines left on visible faces: "

@@ -9,8 +9,12 @@ with a library loaded only when called.
 
 from __future__ import annotations
 
+from ..errors import suggest_keywords
 from .dxf import import_dxf
 from .step import import_step
 from .svg import import_svg
+
+# a mistyped keyword says "did you mean" (the modules keep the plain functions)
+import_svg, import_dxf, import_step = (suggest_keywords(f) for f in (import_svg, import_dxf, import_step))
 
 __all__ = ["import_svg", "import_dxf", "import_step"]

@@ -119,7 +119,9 @@ def _read(path: Path) -> tuple[bytes, dict[str, dict], list[float | None]]:
     try:
         tree = ET.parse(path)
     except ET.ParseError as e:
-        raise DrawingError(f"{file}: not readable as SVG (XML error: {e}): save or export the drawing as SVG again") from e
+        raise DrawingError(
+            f"{file}: not readable as SVG (XML error: {e}): {_xml_cause(path, e.position)}save or export the drawing as SVG again"
+        ) from e
     root = tree.getroot()
     if root.tag != f"{{{SVG_NS}}}svg":
         raise DrawingError(f"{file}: the root element is <{root.tag}>, not <svg>: export the drawing as SVG")
@@ -232,6 +234,34 @@ def _sheets(found: list[dict], file: str, sheets_by: str) -> tuple[list[tuple[in
     return spans, max(sheets, 1 if labelled else count or 1)
 
 
+def _xml_cause(path: Path, position: tuple[int, int]) -> str:
+    """The hand-edited mistake at the parser's ``(line, column)``, said with its fix, if it
+    is a common one: ``--`` inside a comment, a bare ``&``."""
+    row, col = position
+    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    if not 0 < row <= len(lines):
+        return ""
+    line = lines[row - 1]
+    before = "\n".join(lines[: row - 1] + [line[:col]])
+    if before.rfind("<!--") > before.rfind("-->") and "--" in line[max(col - 2, 0) : col + 2]:
+        return f"a comment holds '--' at line {row} (XML allows no '--' inside <!-- -->): remove or space the dashes, or "
+    amp = line.rfind("&", 0, col + 1)  # the parser stops at the '&', or after the name that follows it
+    if amp >= 0 and (amp == col or line[amp + 1 : col].replace("#", "").isalnum()):
+        return f"a bare '&' at line {row}, column {amp} (write &amp;), or "
+    return ""
+
+
+def _plain_fill(e, where: str, colour: str) -> None:
+    """Warn when the fill is a gradient or a pattern (``url(#...)``): it is imported as one
+    colour, which decides the body; say which."""
+    fill = str(e.values.get("fill", ""))
+    if fill.strip().startswith("url("):
+        warnings.warn(
+            f"{where} is filled with a gradient or pattern ({fill.strip()}): imported as colour {colour}, "
+            f"which decides its body; give it a plain fill to choose", StackWarning, stacklevel=5,
+        )
+
+
 # -- shapes ------------------------------------------------------------------------------
 
 
@@ -245,6 +275,8 @@ def _item(f: dict, span, order: int, page_height: float, scale, tolerance: float
     if colour is None:
         warnings.warn(f"{where} has neither fill nor stroke (it is invisible): not imported", StackWarning, stacklevel=4)
         return []
+    if filled:
+        _plain_fill(e, where, colour)
     rings = []
     for points, closed in _subpaths(e, page_height, scale, tolerance, se):
         if not closed and not filled:

@@ -28,7 +28,7 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
     process, material_name, machine_name, allow_subkerf = _settings(material, machine, maps[-1].thickness)
     bodies = {b.name: list(b.parts) for b in stack.bodies}
     with step("checking the design"):
-        check_connected(maps, bodies, process)
+        check_connected(maps, bodies, process, stack.parts, stack.weld_sites())
         subkerf = check_subkerf(maps, bodies, process, stack.tolerance, allow=allow_subkerf)  # warnings if allowed
         requests = stack.weld_requests(process)
     context = (stack, maps, bodies, process, material_name, machine_name, subkerf, requests)
@@ -120,10 +120,19 @@ def _delivered(job: Job, request) -> dict:
         "sheets": [request.interface, request.interface + 1],
         "asked_n": round(request.min_length * per_mm, 3),
         "spiral": bool(request.spiral),
+        "by": _made_by(request.site),
         "mm": round(mm, 3),
         "delivered_n": round(mm * per_mm, 3),
         "region": [[round(x, 6), round(y, 6)] for x, y in request.region.exterior.coords[:-1]],
     }
+
+
+def _made_by(site: str) -> str:
+    """``"axle.host() at ratchet.py:12"``: the call that made a weld request, the file by
+    name alone (job.json stays the same wherever the model lies)."""
+    where, _, via = site.partition(" via ")
+    file, _, line = where.rpartition(":")
+    return f"{via or 'stack.weld()'} at {Path(file).name}:{line}" if file else ""
 
 
 def _settings(material, machine, top: float):

@@ -156,12 +156,8 @@ def report(job, outcome=None) -> str:
         )
     asked = job.extras.get("weld_requests", [])
     if asked:
-        lines.append("welds asked for (stack.weld(..., strength=)):")
-        for r in asked:
-            lines.append(
-                f"  '{r['parts'][0]}' to '{r['parts'][1]}', sheets {r['sheets'][0]}-{r['sheets'][1]}: "
-                f"{r['asked_n']:g} N asked, {r['delivered_n']:.0f} N delivered ({r['mm']:.1f} mm of weld)"
-            )
+        lines.append("welds asked for (stack.weld(..., strength= or spiral=)), and by which call:")
+        lines += [f"  {weld_request_text(r)}" for r in asked]
     if outcome is not None and outcome.declared:
         lines.append("cut on purpose (the paper's spiral through an axle, an interior weld):")
         lines += [f"  {d.message}" for d in outcome.declared]
@@ -179,6 +175,16 @@ def report(job, outcome=None) -> str:
     if outcome is not None:
         lines.append("verify: " + ("ok" if outcome.ok else "FAILED"))
     return "\n".join(lines)
+
+
+def weld_request_text(r: dict) -> str:
+    """One ``extras["weld_requests"]`` entry: the strength asked against delivered, or, for a
+    weld asked only as a spiral (as masters weld their axles), that no strength was asked."""
+    what = f"{r['asked_n']:g} N asked" if r["asked_n"] else ("a spiral weld, no strength asked" if r["spiral"] else
+                                                              "no strength asked")
+    by = f"; {r['by']}" if r.get("by") else ""
+    return (f"'{r['parts'][0]}' to '{r['parts'][1]}', sheets {r['sheets'][0]}-{r['sheets'][1]}: "
+            f"{what}, {r['delivered_n']:.0f} N delivered ({r['mm']:.1f} mm of weld{by})")
 
 
 def stage_lines(job, outcome=None) -> list[str]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 from shapely import STRtree
 
+from ..errors import BodyError
 from .geometry import TOUCH
 from .parts import Body, Part
 
@@ -45,3 +46,23 @@ def weld_groups(names: list[str], links: list[tuple[str, str]]) -> list[Body]:
     for name, g in zip(names, group):
         members.setdefault(int(g), []).append(name)
     return [Body(m[0], tuple(m)) for m in members.values()]
+
+
+def named(bodies: list[Body], names: dict[str, str]) -> list[Body]:
+    """``bodies`` with the names ``stack.name_body`` gave (part -> name, the latest last):
+    a body takes the latest name given to one of its parts, else its first part's name.
+    BodyError if two bodies end up with one name."""
+    out = []
+    for body in bodies:
+        given = [names[p] for p in names if p in body.parts]
+        out.append(Body(given[-1], body.parts) if given else body)
+    seen: dict[str, Body] = {}
+    for body in out:
+        if body.name in seen:
+            a, b = seen[body.name], body
+            raise BodyError(
+                f"two bodies are named '{body.name}': one holds {', '.join(a.parts)}, the other "
+                f"{', '.join(b.parts)}: give one of them another name with stack.name_body(part, name)"
+            )
+        seen[body.name] = body
+    return out

@@ -66,6 +66,8 @@ class WeldRequest:
     spiral: bool | None = None
     """True: always a spiral; False: never; None: where the planner finds it a pin."""
     parts: tuple[str, str] = ("", "")
+    site: str = ""
+    """Where the request was made: the user's ``file:line`` (and the master on the way)."""
 
 
 @dataclass

@@ -29,10 +29,13 @@ from ..errors import (
     PartError,
     SketchError,
     StackDefinitionError,
+    call_site,
     fmt_point,
+    keyword_error,
+    suggest_keywords,
 )
 from ..process.constants import DEFAULT_PROCESS, Process
-from .bodies import touching, weld_groups
+from .bodies import named, touching, weld_groups
 from .geometry import TOUCH, polygons
 from .parts import (
     MAX_STRENGTH,
@@ -77,6 +80,7 @@ class Stack:
     to give.
     """
 
+    @suggest_keywords
     def __init__(
         self,
         sheets: int | None = None,
@@ -120,6 +124,8 @@ class Stack:
         self._welded: set[frozenset[str]] = set()
         self._weld_specs: dict[frozenset[str], tuple[float | None, bool]] = {}
         self._isolated: set[str] = set()  # loosen(a): a welds only by an explicit weld
+        self._weld_sites: dict[frozenset[str], str] = {}  # the user's line of each weld(), for messages
+        self._body_names: dict[str, str] = {}  # part -> the name its body was given (name_body)
 
     # -- sheets -------------------------------------------------------------------
     @property
@@ -141,6 +147,7 @@ class Stack:
         return (self.width / 2, self.height / 2)
 
     # -- parts --------------------------------------------------------------------
+    @suggest_keywords
     def extrude(self, sketch, sheets: SheetsLike = 0, name: str | None = None):
         """Extrude a horizontal build123d Sketch or Face onto sheets, snapped to their boundaries.
 
@@ -193,6 +200,7 @@ class Stack:
         solid = bd.extrude(bd.Sketch(moved) if len(moved) > 1 else moved[0], amount=top - bottom, dir=(0, 0, 1))
         return self._register(solid, name)
 
+    @suggest_keywords
     def add(self, shape, name: str | None = None, *, bodies_by: str | None = None, names: Sequence[str] | None = None):
         """Add a prismatic build123d (or CadQuery) shape already placed on sheet boundaries.
 
@@ -352,6 +360,7 @@ class Stack:
             self._loose.add(pair)
         self._invalidate()
 
+    @suggest_keywords
     def weld(self, *parts: PartRef, strength: float | None = None, spiral: bool | None = None) -> None:
         """Weld the given parts into one body, whether or not they touch directly.
 
@@ -367,6 +376,7 @@ class Stack:
                 as the paper welds its axle, and every other overlap along its outline.
         """
         names = self._names(parts, "weld")
+        site = call_site()
         if strength is not None:
             strength = number(
                 strength, "strength", "stack.weld", high=MAX_STRENGTH, unit="N", error=BodyError,
@@ -379,6 +389,7 @@ class Stack:
                 pair = frozenset((a, b))
                 self._loose.discard(pair)
                 self._welded.add(pair)
+                self._weld_sites[pair] = site
                 if strength is not None or spiral is not None:
                     self._weld_specs[pair] = (strength, spiral)
         self._invalidate()
@@ -400,9 +411,24 @@ class Stack:
                         if region.area > TOUCH:
                             length = strength / n_per_mm if strength else 0.0
                             out.append(
-                                WeldRequest(body_of[a.name], sheet, region, length, spiral, (lower.name, upper.name))
+                                WeldRequest(body_of[a.name], sheet, region, length, spiral, (lower.name, upper.name),
+                                            self._weld_sites.get(pair, ""))
                             )
         return out
+
+    def weld_sites(self) -> list[tuple[str, str, str]]:
+        """(part, part, where) of every ``weld()`` call: the user's ``file:line``, and the master that made it."""
+        return [(*sorted(pair), site) for pair, site in sorted(self._weld_sites.items(), key=lambda kv: sorted(kv[0]))]
+
+    @suggest_keywords
+    def name_body(self, part: PartRef, name: str) -> None:
+        """Call the body that holds ``part`` ``name`` (by default a body takes its first part's
+        name): ``stack.name_body(base, "frame")``. The latest name given to a body's parts wins."""
+        if not isinstance(name, str) or not name.strip():
+            raise BodyError(f"stack.name_body: name must be a non-empty string, got {shown(name)}: give e.g. 'frame'")
+        self._body_names.pop(self.part(part).name, None)
+        self._body_names[self.part(part).name] = name
+        self._invalidate()
 
     def _names(self, parts: Iterable[PartRef], verb: str) -> list[str]:
         names = [self.part(p).name for p in parts]
@@ -416,10 +442,11 @@ class Stack:
 
     @cached_property
     def bodies(self) -> list[Body]:
-        """Weld groups: touching parts unless loosened, plus forced welds. Named after their first part."""
+        """Weld groups: touching parts unless loosened, plus forced welds. Named after their
+        first part, or as ``name_body`` says."""
         links = [p for p in self.touching() if frozenset(p) not in self._loose and not self._isolated.intersection(p)]
         links += [tuple(p) for p in self._welded]
-        return weld_groups(list(self._parts), links)
+        return named(weld_groups(list(self._parts), links), self._body_names)
 
     def body_of(self, ref: PartRef) -> Body:
         name = self.part(ref).name
@@ -488,6 +515,9 @@ class Stack:
         the sheets each stage adds (``[[0, 1], [2]]``)."""
         # a facade: the one import from the model up the flow, lazy (the planner is heavy)
         from ..job.compile import compile_stack
+
+        for key in set(options) - {"max_rounds"}:
+            raise keyword_error("Stack.compile", key, ("material", "machine", "stages", "max_rounds"))
 
         return compile_stack(self, material=material, machine=machine, stages=stages, **options)
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 from shapely import STRtree, maximum_inscribed_circle
 from shapely.geometry import Point, box
 from shapely.ops import unary_union
@@ -12,10 +15,18 @@ from ..model.sheetmap import SheetMap
 from ..process.constants import Process
 from .arrangement import MIN_WELD_AREA
 
+if TYPE_CHECKING:
+    from ..model.parts import Part
 
-def check_connected(maps: list[SheetMap], bodies: dict[str, list[str]], process: Process) -> None:
-    """Refuse a body whose material falls apart in the design: no weld can join it."""
-    for body, parts in bodies.items():
+
+def check_connected(
+    maps: list[SheetMap], bodies: dict[str, list[str]], process: Process,
+    parts: Sequence[Part] = (), welds: Sequence[tuple[str, str, str]] = (),
+) -> None:
+    """Refuse a body whose material falls apart in the design: no weld can join it. A
+    ``stack.weld`` request among ``welds`` (part, part, the user's line) that joins the parts
+    of two such pieces is named, with its line."""
+    for body, members in bodies.items():
         cells = [(m.index, p) for m in maps for p in polygons(m.geometry(body))]
         if len(cells) < 2:
             continue
@@ -38,11 +49,30 @@ def check_connected(maps: list[SheetMap], bodies: dict[str, list[str]], process:
             main = find(0)
             sheet, poly = next(c for i, c in enumerate(cells) if find(i) != main)
             p = poly.representative_point()
+            apart = f"its material in sheet {sheet} at {fmt_point(p.x, p.y)} does not overlap the rest in the sheet above or below"
+            request = _weld_apart(cells, find, [q for q in parts if q.name in members], welds)
+            if request:
+                a, b, site = request
+                raise PlanError(
+                    f"{site}: stack.weld('{a}', '{b}') cannot be made: body '{body}' (parts {', '.join(members)}) "
+                    f"would not come out as one piece, {apart}; move the parts so that one lies on the other "
+                    f"in adjacent sheets (at least {MIN_WELD_AREA:g} mm^2 of overlap), or drop the weld"
+                )
             raise PlanError(
-                f"body '{body}' (parts {', '.join(parts)}) cannot come out as one piece: its material in "
-                f"sheet {sheet} at {fmt_point(p.x, p.y)} does not overlap the rest in the sheet above or "
-                f"below; move the parts so they overlap, or loosen them"
+                f"body '{body}' (parts {', '.join(members)}) cannot come out as one piece: {apart}; "
+                f"move the parts so they overlap, or loosen them"
             )
+
+
+def _weld_apart(cells, find, parts: Sequence[Part], welds: Sequence[tuple[str, str, str]]):
+    """The first weld request whose two parts lie in different pieces of ``cells``, or None."""
+    names = {q.name for q in parts}
+    group: dict[str, int] = {}
+    for q in parts:
+        sheet, fp = min(q.footprints.items(), key=lambda kv: kv[0])
+        point = fp.representative_point()
+        group[q.name] = next((find(i) for i, (s, c) in enumerate(cells) if s == sheet and c.buffer(1e-6).covers(point)), -1)
+    return next(((a, b, site) for a, b, site in welds if a in names and b in names and group[a] != group[b]), None)
 
 
 MITRE_LIMIT = 10.0
