@@ -417,8 +417,9 @@ class Stack:
         return out
 
     def weld_sites(self) -> list[tuple[str, str, str]]:
-        """(part, part, where) of every ``weld()`` call: the user's ``file:line``, and the master that made it."""
-        return [(*sorted(pair), site) for pair, site in sorted(self._weld_sites.items(), key=lambda kv: sorted(kv[0]))]
+        """(part, part, where) of every ``weld()`` still in force: the user's ``file:line``, and the master on the way."""
+        sites = sorted((sorted(pair), site) for pair, site in self._weld_sites.items() if pair in self._welded)
+        return [(a, b, site) for (a, b), site in sites]
 
     @suggest_keywords
     def name_body(self, part: PartRef, name: str) -> None:
@@ -426,8 +427,9 @@ class Stack:
         name): ``stack.name_body(base, "frame")``. The latest name given to a body's parts wins."""
         if not isinstance(name, str) or not name.strip():
             raise BodyError(f"stack.name_body: name must be a non-empty string, got {shown(name)}: give e.g. 'frame'")
-        self._body_names.pop(self.part(part).name, None)
-        self._body_names[self.part(part).name] = name
+        key = self.part(part).name
+        self._body_names.pop(key, None)  # re-inserted last: the latest name wins
+        self._body_names[key] = name
         self._invalidate()
 
     def _names(self, parts: Iterable[PartRef], verb: str) -> list[str]:
