@@ -39,6 +39,9 @@ def test_a_weld_between_parts_apart_names_the_request_and_its_line():
     assert text.split(": ", 1)[0].endswith(where)
     assert "stack.weld('left', 'right') cannot be made" in text and "sheet 1 at (70.0, 30.0)" in text
     assert "move the parts so that one lies on the other" in text and "loosen" not in text
+    assert [site[:2] for site in stack.weld_sites()] == [("left", "right")]
+    stack.loosen(left, right)  # the weld withdrawn: nothing left to name
+    assert stack.weld_sites() == []
 
 
 @pytest.mark.parametrize(
