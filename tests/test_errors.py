@@ -352,7 +352,7 @@ def test_there_is_a_case_per_failure_mode():
     assert names >= {
         "overlap", "outside_work_area", "not_snapped", "tapered", "chamfered", "filleted", "empty_stack",
         "bad_thickness", "zero_sheets", "not_horizontal", "not_planar", "name_twice", "syntax_error",
-        "no_stack", "sheets_out_of_range", "ok_two_sheets",
+        "no_stack", "sheets_out_of_range", "ok_two_sheets", "typo_keyword", "weld_apart",
     }  # fmt: skip
 
 
@@ -370,6 +370,8 @@ def test_case_file(path):
         stacks = [v for v in ns.values() if isinstance(v, Stack)]
         for s in stacks:
             s.sheet_maps()
+            if kind == "PlanError":  # what no plan can make is found at compile
+                s.compile()
         return stacks
 
     if kind == "no Stack":
