@@ -18,6 +18,7 @@ from pathlib import Path
 import click
 
 from .exits import EXIT_ERROR, OUTCOME
+from .modelfile import DRAWINGS
 
 
 @dataclass
@@ -51,9 +52,21 @@ def build_many(ctx: click.Context, models: tuple[Path, ...], output: Path | None
             param_hint="MODELS",
         )
     common = _options(ctx)
+    # --thickness, --fit and --scale are the drawings' and meshes' (a script's Stack has its own): given to them alone
+    shaped = {key: (ctx.obj or {}).get(key) for key in ("thickness", "fit", "scale")}
+    shaping = [a for key, value in shaped.items() if value is not None
+               for a in (f"--{key}", value if isinstance(value, str) else repr(value))]
+    drawn = [m.suffix.lower() in DRAWINGS for m in models]
+    if shaping and not any(drawn):
+        raise click.BadParameter(
+            f"is for drawings and meshes ({', '.join(DRAWINGS)}), and none is given: a model script gives its "
+            "Stack's thickness and its parts' fit=",
+            param_hint="--" + next(key for key, value in shaped.items() if value is not None),
+        )
     batch = []
-    for model, name in zip(models, names):
+    for model, name, drawing in zip(models, names, drawn):
         args = ["build", str(model), *common]
+        args += shaping if drawing else []
         args += ["-o", str(output / name)] if output is not None else []
         args += ["--preview", str(preview.with_name(f"{preview.stem}.{name}{preview.suffix}"))] if preview else []
         batch.append(Built(model, name, args))
@@ -89,7 +102,7 @@ def _context():
 
 def _options(ctx: click.Context) -> list[str]:
     """The options of this ``build`` as each model's own command line (those given only:
-    a job file refuses --stages even at its default)."""
+    a job file refuses --stages even at its default); --thickness, --fit and --scale aside, for drawings only."""
     p = ctx.params
     given = {name for name in p if ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE}
     out: list[str] = []
@@ -97,9 +110,6 @@ def _options(ctx: click.Context) -> list[str]:
                        ("stages", "--stages"), ("formats", "--format")):
         if name in given and p[name] is not None:
             out += [flag, str(p[name])]
-    for key in ("thickness", "fit", "scale"):  # a drawing's or mesh's options
-        value = (ctx.obj or {}).get(key)
-        out += [f"--{key}", value if isinstance(value, str) else repr(value)] if value is not None else []
     out += ["--force"] if p.get("force") else []
     out += ["--no-wait"] if p.get("no_wait") else []
     for name, value in ((ctx.obj or {}).get("limits") or {}).items():

@@ -12,8 +12,24 @@ from .exits import EXIT_ERROR, EXIT_FAILED_VERIFY, EXIT_INTERRUPTED, EXIT_OK
 from .progress import shown
 
 
+def _warning_line(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one line of ours: stackcad's own (``StackWarning``) by their message,
+    others with their kind and the line that raised them; never the library's source line."""
+    text = str(message)
+    if category.__name__ != "StackWarning":
+        text = f"{category.__name__}: {text} ({filename}:{lineno})"
+    click.echo(f"stackcad: warning: {text}", err=True)
+
+
 class _Group(click.Group):
     def invoke(self, ctx):
+        import warnings
+
+        with warnings.catch_warnings():  # the command's warnings as our lines; the caller's own handler after
+            warnings.showwarning = _warning_line
+            return self._invoke(ctx)
+
+    def _invoke(self, ctx):
         try:
             return super().invoke(ctx)
         except (click.exceptions.Exit, click.exceptions.ClickException, click.exceptions.Abort):
@@ -64,8 +80,9 @@ def _model_options(f, many: bool = False):
     )(f)
     f = click.option(
         "--thickness", type=_THICKNESS, default=None, expose_value=False, callback=_keep,
-        help="Sheet thickness in mm for a drawing (.svg, .dxf, a mesh: default 3; .step: default from its heights); "
-        "a mesh also takes 'adaptive' (2, 3 and 5 mm sheets, thin where its sections change fast).",
+        help="Sheet thickness in mm for drawings and meshes (.svg, .dxf, a mesh: default 3; .step: default from its "
+        "heights); a mesh also takes 'adaptive' (2, 3 and 5 mm sheets, thin where its sections change fast). In a "
+        "batch it applies to the drawings and meshes only; model scripts keep their Stacks' thickness.",
     )(f)
     f = click.option(
         "--fit", type=click.Choice(["mid", "inside", "outside"]), default=None, expose_value=False, callback=_keep,

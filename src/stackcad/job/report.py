@@ -17,7 +17,7 @@ import math
 from collections import Counter
 from dataclasses import dataclass
 
-from ..process.ops import KINDS, Stage, piece_text, stack_height, step_sentences
+from ..process.ops import KINDS, Stage, piece_text, stack_height, step_sentences, thickness_text
 from ..process.ops import stage_steps as steps_of
 
 MIN_JOINT_N = 10.0
@@ -129,8 +129,9 @@ def report(job, outcome=None) -> str:
     """The job as text: what it does, how strong its joints are, what to watch."""
     p = job.process
     lines = [
-        f"job '{job.name}': {len(job.sheet_maps)} sheets ({', '.join(f'{t:g}' for t in job.thicknesses)} mm), "
-        f"{len(job.bodies)} bodies, material {job.material}, machine {job.machine}"
+        f"job '{job.name}': {len(job.sheet_maps)} sheet{'s' if len(job.sheet_maps) != 1 else ''} "
+        f"({thickness_text(job.thicknesses)}), "
+        f"{len(job.bodies)} bod{'ies' if len(job.bodies) != 1 else 'y'}, material {job.material}, machine {job.machine}"
     ]
     counts = Counter(op.kind for op in job.ops)
     lines.append("operations: " + ", ".join(f"{counts[k]} {k}" for k in KINDS) + f" ({len(job.ops)} in all)")
@@ -155,12 +156,8 @@ def report(job, outcome=None) -> str:
         )
     asked = job.extras.get("weld_requests", [])
     if asked:
-        lines.append("welds asked for (stack.weld(..., strength=)):")
-        for r in asked:
-            lines.append(
-                f"  '{r['parts'][0]}' to '{r['parts'][1]}', sheets {r['sheets'][0]}-{r['sheets'][1]}: "
-                f"{r['asked_n']:g} N asked, {r['delivered_n']:.0f} N delivered ({r['mm']:.1f} mm of weld)"
-            )
+        lines.append("welds asked for (stack.weld(..., strength= or spiral=)), and by which call:")
+        lines += [f"  {weld_request_text(r)}" for r in asked]
     lines += fit_lines(job)
     if outcome is not None and outcome.declared:
         lines.append("cut on purpose (the paper's spiral through an axle, an interior weld):")
@@ -189,6 +186,16 @@ def fit_lines(job) -> list[str]:
     out = ["stair-stepped onto the sheets (fit=; volume against the original, and the largest horizontal "
            "distance between the stair's sides and the surface):"]
     return out + [f"  {f['text']} (fit={f['fit']})" for f in lost]
+
+
+def weld_request_text(r: dict) -> str:
+    """One ``extras["weld_requests"]`` entry: the strength asked against delivered, or, for a
+    weld asked only as a spiral (as masters weld their axles), that no strength was asked."""
+    what = f"{r['asked_n']:g} N asked" if r["asked_n"] else ("a spiral weld, no strength asked" if r["spiral"] else
+                                                              "no strength asked")
+    by = f"; {r['by']}" if r.get("by") else ""
+    return (f"'{r['parts'][0]}' to '{r['parts'][1]}', sheets {r['sheets'][0]}-{r['sheets'][1]}: "
+            f"{what}, {r['delivered_n']:.0f} N delivered ({r['mm']:.1f} mm of weld{by})")
 
 
 def stage_lines(job, outcome=None) -> list[str]:

@@ -8,6 +8,8 @@ import numbers
 from dataclasses import dataclass
 from typing import Union
 
+import numpy as np
+
 from ..errors import (
     BodyError,
     PartError,
@@ -251,3 +253,29 @@ def as_build123d(shape, name: str | None):
     raise PartError(
         f"part '{name or '?'}': cannot add a {type(shape).__name__}: give a build123d shape or a CadQuery object"
     )
+
+
+class FootprintBoxes:
+    """The bounding boxes of the parts' footprints, one row per (part, sheet), in a growing array."""
+
+    def __init__(self) -> None:
+        self.rows = np.zeros((0, 5))  # sheet, min x, min y, max x, max y
+        self.names: list[str] = []
+        self.count = 0
+
+    def add(self, part: Part) -> None:
+        for sheet, fp in part.footprints.items():
+            if self.count == len(self.rows):
+                self.rows = np.vstack([self.rows, np.zeros((max(16, len(self.rows)), 5))])
+            self.rows[self.count] = (sheet, *fp.bounds)
+            self.names.append(part.name)
+            self.count += 1
+
+    def meeting(self, part: Part) -> set[str]:
+        """Names of the parts with a box that meets one of ``part``'s in the same sheet."""
+        rows, out = self.rows[: self.count], set()
+        for sheet, fp in part.footprints.items():
+            x0, y0, x1, y1 = fp.bounds
+            hit = (rows[:, 0] == sheet) & (rows[:, 1] <= x1) & (rows[:, 3] >= x0) & (rows[:, 2] <= y1) & (rows[:, 4] >= y0)
+            out.update(self.names[i] for i in np.flatnonzero(hit))
+        return out

@@ -20,7 +20,6 @@ import warnings
 from functools import cached_property
 from typing import Iterable, Sequence
 
-import numpy as np
 from shapely.geometry import box
 
 from ..errors import (
@@ -29,12 +28,16 @@ from ..errors import (
     PartError,
     SketchError,
     StackDefinitionError,
+    call_site,
     fmt_point,
+    keyword_error,
+    suggest_keywords,
 )
 from ..process.constants import DEFAULT_PROCESS, Process
-from .bodies import touching, weld_groups
+from .bodies import named, touching, weld_groups
 from .geometry import TOUCH, polygons
 from .parts import (
+    FootprintBoxes,
     MAX_STRENGTH,
     Body,
     Part,
@@ -78,6 +81,7 @@ class Stack:
     to give.
     """
 
+    @suggest_keywords
     def __init__(
         self,
         sheets: int | None = None,
@@ -115,12 +119,14 @@ class Stack:
                     stacklevel=2,
                 )
         self._parts: dict[str, Part] = {}
-        self._boxes = _Boxes()  # the parts' footprint boxes, so an overlap check meets only its neighbours
+        self._boxes = FootprintBoxes()  # the parts' footprint boxes, so an overlap check meets only its neighbours
         self._by_id: dict[int, str] = {}
         self._loose: set[frozenset[str]] = set()
         self._welded: set[frozenset[str]] = set()
         self._weld_specs: dict[frozenset[str], tuple[float | None, bool]] = {}
         self._isolated: set[str] = set()  # loosen(a): a welds only by an explicit weld
+        self._weld_sites: dict[frozenset[str], str] = {}  # the user's line of each weld(), for messages
+        self._body_names: dict[str, str] = {}  # part -> the name its body was given (name_body)
 
     # -- sheets -------------------------------------------------------------------
     @property
@@ -142,6 +148,7 @@ class Stack:
         return (self.width / 2, self.height / 2)
 
     # -- parts --------------------------------------------------------------------
+    @suggest_keywords
     def extrude(self, sketch, sheets: SheetsLike = 0, name: str | None = None):
         """Extrude a horizontal build123d Sketch or Face onto sheets, snapped to their boundaries.
 
@@ -194,6 +201,7 @@ class Stack:
         solid = bd.extrude(bd.Sketch(moved) if len(moved) > 1 else moved[0], amount=top - bottom, dir=(0, 0, 1))
         return self._register(solid, name)
 
+    @suggest_keywords
     def add(self, shape, name: str | None = None, *, fit: str | None = None, bodies_by: str | None = None,
             names: Sequence[str] | None = None):
         """Add a build123d (or CadQuery) shape placed in the stack: a prism on sheet boundaries,
@@ -365,6 +373,7 @@ class Stack:
             self._loose.add(pair)
         self._invalidate()
 
+    @suggest_keywords
     def weld(self, *parts: PartRef, strength: float | None = None, spiral: bool | None = None) -> None:
         """Weld the given parts into one body, whether or not they touch directly.
 
@@ -380,6 +389,7 @@ class Stack:
                 as the paper welds its axle, and every other overlap along its outline.
         """
         names = self._names(parts, "weld")
+        site = call_site()
         if strength is not None:
             strength = number(
                 strength, "strength", "stack.weld", high=MAX_STRENGTH, unit="N", error=BodyError,
@@ -392,6 +402,7 @@ class Stack:
                 pair = frozenset((a, b))
                 self._loose.discard(pair)
                 self._welded.add(pair)
+                self._weld_sites[pair] = site
                 if strength is not None or spiral is not None:
                     self._weld_specs[pair] = (strength, spiral)
         self._invalidate()
@@ -413,9 +424,26 @@ class Stack:
                         if region.area > TOUCH:
                             length = strength / n_per_mm if strength else 0.0
                             out.append(
-                                WeldRequest(body_of[a.name], sheet, region, length, spiral, (lower.name, upper.name))
+                                WeldRequest(body_of[a.name], sheet, region, length, spiral, (lower.name, upper.name),
+                                            self._weld_sites.get(pair, ""))
                             )
         return out
+
+    def weld_sites(self) -> list[tuple[str, str, str]]:
+        """(part, part, where) of every ``weld()`` still in force: the user's ``file:line``, and the master on the way."""
+        sites = sorted((sorted(pair), site) for pair, site in self._weld_sites.items() if pair in self._welded)
+        return [(a, b, site) for (a, b), site in sites]
+
+    @suggest_keywords
+    def name_body(self, part: PartRef, name: str) -> None:
+        """Call the body that holds ``part`` ``name`` (by default a body takes its first part's
+        name): ``stack.name_body(base, "frame")``. The latest name given to a body's parts wins."""
+        if not isinstance(name, str) or not name.strip():
+            raise BodyError(f"stack.name_body: name must be a non-empty string, got {shown(name)}: give e.g. 'frame'")
+        key = self.part(part).name
+        self._body_names.pop(key, None)  # re-inserted last: the latest name wins
+        self._body_names[key] = name
+        self._invalidate()
 
     def _names(self, parts: Iterable[PartRef], verb: str) -> list[str]:
         names = [self.part(p).name for p in parts]
@@ -429,10 +457,11 @@ class Stack:
 
     @cached_property
     def bodies(self) -> list[Body]:
-        """Weld groups: touching parts unless loosened, plus forced welds. Named after their first part."""
+        """Weld groups: touching parts unless loosened, plus forced welds. Named after their
+        first part, or as ``name_body`` says."""
         links = [p for p in self.touching() if frozenset(p) not in self._loose and not self._isolated.intersection(p)]
         links += [tuple(p) for p in self._welded]
-        return weld_groups(list(self._parts), links)
+        return named(weld_groups(list(self._parts), links), self._body_names)
 
     def body_of(self, ref: PartRef) -> Body:
         name = self.part(ref).name
@@ -502,6 +531,9 @@ class Stack:
         # a facade: the one import from the model up the flow, lazy (the planner is heavy)
         from ..job.compile import compile_stack
 
+        for key in set(options) - {"max_rounds"}:
+            raise keyword_error("Stack.compile", key, ("material", "machine", "stages", "max_rounds"))
+
         job = compile_stack(self, material=material, machine=machine, stages=stages, **options)
         lost = self.fit_losses()
         if lost:
@@ -549,28 +581,3 @@ class Stack:
         from ..preview import show
 
         show(self, toolpaths=toolpaths, **viewer)
-
-class _Boxes:
-    """The bounding boxes of the parts' footprints, one row per (part, sheet), in a growing array."""
-
-    def __init__(self) -> None:
-        self.rows = np.zeros((0, 5))  # sheet, min x, min y, max x, max y
-        self.names: list[str] = []
-        self.count = 0
-
-    def add(self, part: Part) -> None:
-        for sheet, fp in part.footprints.items():
-            if self.count == len(self.rows):
-                self.rows = np.vstack([self.rows, np.zeros((max(16, len(self.rows)), 5))])
-            self.rows[self.count] = (sheet, *fp.bounds)
-            self.names.append(part.name)
-            self.count += 1
-
-    def meeting(self, part: Part) -> set[str]:
-        """Names of the parts with a box that meets one of ``part``'s in the same sheet."""
-        rows, out = self.rows[: self.count], set()
-        for sheet, fp in part.footprints.items():
-            x0, y0, x1, y1 = fp.bounds
-            hit = (rows[:, 0] == sheet) & (rows[:, 1] <= x1) & (rows[:, 3] >= x0) & (rows[:, 2] <= y1) & (rows[:, 4] >= y0)
-            out.update(self.names[i] for i in np.flatnonzero(hit))
-        return out
