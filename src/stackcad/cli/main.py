@@ -82,7 +82,7 @@ def _model_options(f, many: bool = False):
         "--thickness", type=_THICKNESS, default=None, expose_value=False, callback=_keep,
         help="Sheet thickness in mm for drawings and meshes (.svg, .dxf, a mesh: default 3; .step: default from its "
         "heights); a mesh also takes 'adaptive' (2, 3 and 5 mm sheets, thin where its sections change fast). In a "
-        "batch it applies to the drawings and meshes only; model scripts keep their Stacks' thickness.",
+        "batch it applies to the drawings only (meshes count as drawings); model scripts keep their Stacks' thickness.",
     )(f)
     f = click.option(
         "--fit", type=click.Choice(["mid", "inside", "outside"]), default=None, expose_value=False, callback=_keep,
