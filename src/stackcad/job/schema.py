@@ -10,7 +10,7 @@ import math
 from dataclasses import fields
 
 from ..errors import JobFormatError
-from ..process.constants import Process
+from ..process.constants import ASSUMED, Process
 from ..process.ops import KINDS
 
 FORMAT = "stackcad.job"
@@ -127,8 +127,10 @@ def check_job(d, source: str = "job.json") -> None:
         if key in d:
             r.finite_everywhere(r.obj(d[key], key), key)
     process = r.obj(d.get("process", {}), "process")
+    for k, name in enumerate(r.arr(process.get("calibrated", []), "process.calibrated")):
+        r.string(name, f"process.calibrated[{k}]", tuple(ASSUMED))
     for f in fields(Process):
-        if f.name in process:
+        if f.name in process and f.name != "calibrated":
             high = 1.0 if f.name == "weld_depth" else 1e6
             low, above = (0.0, None) if f.name == "kerf" else (-_LIMIT_MM, 0.0)
             r.num(process[f.name], f"process.{f.name}", low=low, high=high, above=above)

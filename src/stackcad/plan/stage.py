@@ -356,9 +356,10 @@ class StagePlanner:
             kind, k, sign, ul, ur, interior = key
             laid = offset_path(path, sign * half, nodes) if sign else path
             op = self._op(kind, k, laid, note=parent_note(kind, k) + (f" ({interior} inside the body)" if interior else ""))
-            # an interior weld cuts its body on purpose; a ring's cut in the top sheet is healed
-            if interior:
-                op.declared_severs = tuple(range(k, self.top + (1 if interior == "spiral" else 0)))
+            # only the paper's axle spiral cuts its body on purpose (docs/process.md); an interior
+            # ring's cut is healed in the top sheet, and below it is a crack: a stage break owed
+            if interior == "spiral":
+                op.declared_severs = tuple(range(k, self.top + 1))
             parents.append(op)
             laid_paths.append(laid)
             if interior == "spiral":
@@ -370,7 +371,7 @@ class StagePlanner:
                 for j, body in self._severed_bodies(m):
                     if j == self.top:
                         heal_pieces.append((m.line, len(parents) - 1))
-                    elif not interior:  # an interior weld below the top is a declared sever
+                    else:
                         mid = m.line.interpolate(0.5, normalized=True)
                         hints.append(
                             Hint(
@@ -389,6 +390,7 @@ class StagePlanner:
                     releases.append(
                         self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release of op {op.id}")
                     )
+        self.hints = hints
         heals = self._heals(parents, laid_paths, heal_pieces, releases)
         return StagePlan(parents + releases + heals, hints)
 
@@ -415,6 +417,9 @@ class StagePlanner:
                 closed = abs((b - a) - path.length) < 1e-6 and is_ring(path)
                 side = self._heal_side(piece, near)
                 self._check_keepout(piece, side, parents[pi])
+                hint = self._unproven_heal(piece, side, near, parents[pi])
+                if hint is not None:
+                    self.hints.append(hint)
                 pts = list(piece.coords)
                 if closed:
                     pts = pts[:-1]
@@ -471,6 +476,42 @@ class StagePlanner:
                     f"defocused heat needs to stay clear of another part: move the parts apart there (a larger "
                     f"cover, a smaller axle), or let sheet {self.top} be surplus over the cut"
                 )
+
+    def _unproven_heal(self, piece: LineString, side: str, near: STRtree | None, parent: Op) -> Hint | None:
+        """A stage break before the healed sheet, where this heal is one the profile does not
+        allow: a gap a release doubled (wider than ``heal_max_gap``), or a defocused pass
+        within ``heal_keepout_below`` of a loose part's kerf in a sheet below (docs/process.md,
+        heal). With the break, the cut is made before the sheet goes on and needs no heal."""
+        p, j = self.process, self.top
+        if j - 1 < self.first_new:
+            return None  # no break inside this stage removes it: the simulator names the heal
+        mid = piece.interpolate(0.5, normalized=True)
+        where = f"sheet {j} would need a heal along {parent.kind} {parent.id} near {fmt_point(mid.x, mid.y)}"
+        left, right = side_points(piece, p.release_offset, stations=max(5, int(piece.length)))
+        beside = right if side == "left" else left
+        if near is not None and p.kerf + p.release_offset > p.heal_max_gap + 1e-6:
+            hits = near.query(beside, predicate="dwithin", distance=p.kerf / 2)
+            if len(hits[0]):
+                return Hint(j - 1, (
+                    f"{where} across a {p.kerf + p.release_offset:.2f} mm gap (the cut's kerf and a release "
+                    f"beside it), wider than heal_max_gap {p.heal_max_gap:g} mm: sheet {j} goes on after the cut "
+                    f"(`stackcad calibrate heal` measures the gap a heal bridges)"
+                ))
+        sides = side_points(piece, p.heal_offset / 2)
+        healed = {self.arrangement.label(j, q) for q in sides[0] if side == "left"} | {
+            self.arrangement.label(j, q) for q in sides[1] if side == "right"}
+        for i in range(j - 1, -1, -1):
+            for region in self.maps[i].regions:
+                if region.label is None or region.label in healed:
+                    continue
+                gap = region.polygon.boundary.distance(piece)
+                if gap < p.heal_keepout_below - 1e-6:
+                    return Hint(j - 1, (
+                        f"{where} {gap:.2f} mm over the kerf of loose part '{region.label}' in sheet {i}, nearer "
+                        f"than heal_keepout_below {p.heal_keepout_below:g} mm: sheet {j} goes on after the cut "
+                        f"(`stackcad calibrate heal` measures how near a heal may pass)"
+                    ))
+        return None
 
     def _op(self, kind: str, sheet: int, path: LineString, side=None, parent=None, note="") -> Op:
         pts = list(path.coords)

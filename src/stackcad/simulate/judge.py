@@ -1,4 +1,4 @@
-"""The judge: pieces against the design (PROCESS.md, Outcome: pieces)."""
+"""The judge: pieces against the design (docs/process.md, Outcome: pieces)."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ _STATION = 1.0
 
 
 class Judge:
-    """Compares the pieces with the design (PROCESS.md, "Outcome: pieces")."""
+    """Compares the pieces with the design (docs/process.md, "Outcome: pieces")."""
 
     def __init__(self, part: Partition, machine: Machine, design: Design):
         self.part, self.machine, self.design = part, machine, design
@@ -198,13 +198,21 @@ class Judge:
         bodies = tuple(sorted(g["bodies"]))
         x, y = g["at"]
         where = f"{names(bodies)} in sheet {sheet} along {g['length']:.1f} mm near {fmt_point(x, y)}"
-        if sheet in op.declared_severs and not g["splits"]:
+        if self.machine.declares(op_id, sheet) and not g["splits"]:
             return Problem(
                 DECLARED_SEVER, "declared", bodies, sheet, (x, y),
-                f"{op.kind} {op.id} cuts {where} on purpose (an interior weld)",
+                f"{op.kind} {op.id} cuts {where} on purpose (an axle spiral)",
             )
-        # PROCESS.md: a crack fails even where the body stays in one piece
+        # docs/process.md: a crack fails even where the body stays in one piece
         how = "and cuts it apart" if g["splits"] else "and leaves it cracked"
+        if sheet in op.declared_severs and not g["splits"]:
+            return Problem(
+                UNWANTED_SEVER, "error", bodies, sheet, (x, y),
+                f"{op.kind} {op.id} severs {where} and leaves it cracked: the job declares that sever on "
+                f"purpose, but only an axle spiral may sever its body, and op {op.id} is no spiral (an "
+                f"interior ring's cut through a sheet that stays part of the body is a crack); compile the "
+                f"model again, which heals it or welds elsewhere",
+            )
         return Problem(
             UNWANTED_SEVER, "error", bodies, sheet, (x, y),
             f"{op.kind} {op.id} severs {where} {how}; heal it with sheet {sheet} on top, or cut at "

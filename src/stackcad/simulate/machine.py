@@ -7,10 +7,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
+import shapely.ops
 from shapely import STRtree
 from shapely.geometry import LineString, Point, Polygon, box
 from shapely.ops import substring
 
+from ..errors import fmt_point
 from ..model.sheetmap import SheetMap
 from ..process.constants import Process
 from ..process.ops import KINDS, Op, Stage
@@ -113,13 +115,19 @@ class Machine:
             return Polygon()
         half = self.process.kerf / 2
         lines = [line for op_id, line in self.severs[sheet]
-                 if sheet not in self.ran[op_id].declared_severs and line.length > half / 2]  # not heal specks
+                 if not self.declares(op_id, sheet) and line.length > half / 2]  # not heal specks
         lines += [line for _, line in self.evaporated[sheet]]
         kerfs = shapely.union_all([line.buffer(half, cap_style="flat") for line in lines]) if lines else Polygon()
         healed = self.healed_zones(sheet)
         if healed:
             kerfs = kerfs.difference(shapely.union_all(healed))
         return shapely.union_all(cells).difference(kerfs)
+
+    def declares(self, op_id: int, sheet: int) -> bool:
+        """Whether op ``op_id`` severs ``sheet`` on purpose: only an axle spiral may
+        (docs/process.md, Outcome), whatever else an op says of itself."""
+        op = self.ran[op_id]
+        return sheet in op.declared_severs and is_spiral(op)
 
     def _cut(self, op: Op, top: int) -> None:
         line = _path(op)
@@ -165,7 +173,7 @@ class Machine:
         self.severs[op.sheet] = _erase(self.severs[op.sheet], zone, caps)
 
     def _refusal(self, op: Op, stage: Stage) -> str | None:
-        """Why ``op`` cannot run as given (PROCESS.md's parameter rules), or None."""
+        """Why ``op`` cannot run as given (docs/process.md's parameter rules), or None."""
         if op.kind not in KINDS:
             return f"unknown kind {op.kind!r}"
         if op.sheet not in stage.sheets:
@@ -189,9 +197,11 @@ class Machine:
         return None
 
     def _heal_refusal(self, op: Op) -> str | None:
-        """A heal needs its sliver (PROCESS.md): sheet material on its side, within the heal
-        offset, that no release has evaporated. Where a release took it, the heal's cut and
-        defocused pass close nothing."""
+        """A heal needs its sliver (docs/process.md, heal): sheet material on its side, within
+        the heal offset, that no release has evaporated. Where a release took it, the heal's
+        cut and defocused pass close nothing. The gap must be no wider than the profile's
+        ``heal_max_gap``, and the defocused pass keeps ``heal_keepout_below`` from every loose
+        part's kerf in the sheets below."""
         d = self.process.heal_offset / 2
         samples = _side_samples(_path(op), op.side, d)
         for release_id, line in self.evaporated[op.sheet]:
@@ -200,6 +210,55 @@ class Machine:
                     f"its sliver on the {op.side} is gone: release {release_id} evaporated it, so the "
                     f"heal has nothing to bend over the gap; heal from the other side"
                 )
+        return self._gap_refusal(op) or self._below_refusal(op, samples)
+
+    def _gap_refusal(self, op: Op) -> str | None:
+        """The gap a heal bridges: its cut's kerf, widened by any release kerf that runs beside
+        it on the other side (the two kerfs merge into one gap)."""
+        p = self.process
+        line = _path(op)
+        other = "right" if op.side == "left" else "left"
+        stations = _stations(line, p.kerf)
+        widest, by, at = p.kerf, None, None
+        for release_id, rel in self.evaporated[op.sheet]:
+            if rel.distance(line) > p.kerf + 1e-3:
+                continue
+            for m in stations:
+                gap = rel.distance(m)
+                # a release whose kerf reaches the cut's kerf, on the side away from the sliver
+                if gap <= p.kerf + 1e-3 and p.kerf + gap > widest + 1e-6:
+                    if _side_of(line, _nearest(rel, m)) == other:
+                        widest, by, at = p.kerf + gap, release_id, m
+        if by is None or widest <= p.heal_max_gap + 1e-6:
+            return None
+        return (
+            f"near {fmt_point(at.x, at.y)} it would bridge a {widest:.2f} mm gap (its cut's kerf and "
+            f"release {by}'s beside it, on its {other}), wider than heal_max_gap, {p.heal_max_gap:g} mm "
+            f"(one kerf unless calibrated: the paper's heal closes one cut); measure what a heal bridges "
+            f"with `stackcad calibrate heal`, or lay sheet {op.sheet} on in a later stage than the cut"
+        )
+
+    def _below_refusal(self, op: Op, samples: list[Point]) -> str | None:
+        """The defocused spot heats the sheets below too: it keeps ``heal_keepout_below`` from
+        the kerf of every loose part (a body other than the healed one) in them."""
+        keep = self.process.heal_keepout_below
+        healed_map = self.maps.get(op.sheet)
+        healed = {healed_map.label_at(p.x, p.y) for p in samples} if healed_map is not None else set()
+        line = _path(op)
+        for sheet in sorted((i for i in self.maps if i < op.sheet), reverse=True):
+            for region in self.maps[sheet].regions:
+                if region.label is None or region.label in healed:
+                    continue
+                gap = region.polygon.boundary.distance(line)
+                if gap < keep - 1e-6:
+                    near = _nearest(line, region.polygon.boundary)
+                    return (
+                        f"its defocused pass near {fmt_point(near.x, near.y)} would come {gap:.2f} mm from the "
+                        f"kerf of loose part '{region.label}' in sheet {sheet} below, nearer than "
+                        f"heal_keepout_below, {keep:g} mm (an assumption unless calibrated: the heat could weld "
+                        f"the part in place); measure it with `stackcad calibrate heal`, move the parts apart "
+                        f"there, or lay sheet {op.sheet} on in a later stage than the cut"
+                    )
         return None
 
     def _release_refusal(self, op: Op) -> str | None:
@@ -216,6 +275,45 @@ class Machine:
             if lies is not None and lies != op.side:
                 return f"it lies on the {lies} of {parent.kind} {parent.id} but says {op.side}"
         return None
+
+
+def is_spiral(op: Op) -> bool:
+    """Whether an op's path is an axle spiral (docs/process.md): open, turning one way only, in
+    smooth steps, at least half a turn, and opening out (the curvature of its last third at
+    most 0.8 of its first third's). A ring, closed or with a gap, turns evenly or at corners."""
+    if op.closed or len(op.points) < 8:
+        return False
+    c = np.asarray(op.points, dtype=float)
+    d = np.diff(c, axis=0)
+    step = np.hypot(d[:, 0], d[:, 1])
+    if (step <= 0).any():
+        return False
+    heading = np.arctan2(d[:, 1], d[:, 0])
+    turn = (np.diff(heading) + np.pi) % (2 * np.pi) - np.pi
+    if not (np.all(turn > 0) or np.all(turn < 0)) or np.abs(turn).max() > np.radians(30):
+        return False
+    if abs(turn.sum()) < np.pi - 1e-6:
+        return False
+    third = len(turn) // 3
+    length = (step[:-1] + step[1:]) / 2
+    first = abs(turn[:third].sum()) / length[:third].sum()
+    last = abs(turn[-third:].sum()) / length[-third:].sum()
+    return last <= 0.8 * first
+
+
+def _stations(line: LineString, end: float, spacing: float = 0.5) -> list[Point]:
+    """Points along ``line`` every ``spacing`` mm, none within ``end`` of its ends."""
+    usable = line.length if line.is_closed else line.length - 2 * end
+    if usable <= 0:
+        return [line.interpolate(0.5, normalized=True)]
+    n = max(1, int(usable / spacing))
+    start = 0.0 if line.is_closed else end
+    return [line.interpolate(start + usable * (k + 0.5) / n) for k in range(n)]
+
+
+def _nearest(line, p):
+    """The point of ``line`` nearest to ``p`` (a point or geometry)."""
+    return shapely.ops.nearest_points(line, p)[0]
 
 
 def _erase(severs: list[tuple[int, LineString]], zone: Polygon, caps: list[LineString]):

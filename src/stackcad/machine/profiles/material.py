@@ -14,8 +14,11 @@ from ...process.constants import Process
 from ..speed import SpeedModel
 from ._reader import Table
 
-#: Operation kinds that may set air assist (PROCESS.md's four kinds).
+#: Operation kinds that may set air assist (docs/process.md's four kinds).
 AIR_KINDS: tuple[str, ...] = ("cut", "weld", "release", "heal")
+
+#: ``[heal]`` figures that are assumptions until the heal calibration measures them.
+_HEAL_FIGURES: tuple[str, ...] = ("max_gap", "keepout_below")
 
 
 @dataclass(frozen=True)
@@ -34,6 +37,12 @@ class Heal:
     """Shear strength of a heal over ``joint_width``."""
     keepout: float = 0.6
     """Closest (mm) a heal may come to another body in its sheet."""
+    max_gap: float | None = None
+    """Widest gap (mm) a heal bridges; None: one kerf (an assumption, docs/process.md)."""
+    keepout_below: float | None = None
+    """Closest (mm) a heal may come to a loose part's kerf in the sheets below; None: ``keepout``."""
+    calibrated: tuple[str, ...] = ()
+    """Which of ``max_gap`` and ``keepout_below`` the heal calibration measured."""
 
 
 @dataclass(frozen=True)
@@ -50,7 +59,7 @@ class Material:
         kerf: width of material a cut removes, mm.
         allow_subkerf: accept features narrower than the kerf (gaps, holes, slivers) with a
             warning instead of refusing them at compile.
-        power: laser power for cuts, welds and releases, percent (PROCESS.md fixes 100).
+        power: laser power for cuts, welds and releases, percent (docs/process.md fixes 100).
         ppi: laser pulses per inch.
         air: air assist per operation kind.
         weld_depth: fraction of the lower sheet a weld cuts into.
@@ -92,13 +101,16 @@ class Material:
 
     @property
     def process(self) -> Process:
-        """The process numbers of PROCESS.md, filled from this profile."""
+        """The process numbers of docs/process.md, filled from this profile."""
         return Process(
             kerf=self.kerf,
             release_offset=self.release_offset,
             heal_offset=self.heal.offset,
             heal_defocus=self.heal.defocus,
             heal_keepout=self.heal.keepout,
+            heal_max_gap=self.heal.max_gap,
+            heal_keepout_below=self.heal.keepout_below,
+            calibrated=tuple(f"heal_{name}" for name in self.heal.calibrated),
             weld_depth=self.weld_depth,
             weld_strength_kpa=self.weld_strength_kpa,
             heal_strength_kpa=self.heal.strength_kpa,
@@ -131,7 +143,16 @@ class Material:
             power=heal_t.number("power", 100.0, above=0.0, maximum=100.0),
             strength_kpa=heal_t.number("strength_kpa", 784.0, above=0.0),
             keepout=heal_t.number("keepout", 0.6, above=0.0),
+            max_gap=heal_t.number("max_gap", above=0.0) if heal_t.has("max_gap") else None,
+            keepout_below=heal_t.number("keepout_below", above=0.0) if heal_t.has("keepout_below") else None,
+            calibrated=heal_t.strings("calibrated", []),
         )
+        for figure in heal.calibrated:
+            if figure not in _HEAL_FIGURES or not heal_t.has(figure):
+                raise heal_t.error(
+                    "calibrated", f"lists {figure!r}: it may list {' and '.join(_HEAL_FIGURES)}, each only where "
+                    f"this file also sets it (a calibrated figure is a measured value)"
+                )
         material = cls(
             name=top.string("name", name),
             description=top.string("description", ""),
