@@ -37,6 +37,14 @@ def circle(cx, cy, r, n=256) -> list[tuple[float, float]]:
     return [(cx + r * math.cos(t), cy + r * math.sin(t)) for t in turns]
 
 
+def spiral(cx, cy, r, pitch=1.0) -> list[tuple[float, float]]:
+    """An open Archimedean spiral out to radius ``r``, from half a turn (the axle weld's shape)."""
+    t0, t1 = math.pi, 2 * math.pi * r / pitch
+    n = max(16, int((t1 - t0) / 0.1))
+    ts = [t0 + (t1 - t0) * k / n for k in range(n + 1)]
+    return [(cx + pitch * t / (2 * math.pi) * math.cos(t), cy + pitch * t / (2 * math.pi) * math.sin(t)) for t in ts]
+
+
 def disc(cx, cy, r, n=256) -> Polygon:
     return Polygon(circle(cx, cy, r, n))
 

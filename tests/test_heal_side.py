@@ -1,4 +1,4 @@
-"""Heals bend the intact sliver over the gap (PROCESS.md, heal): the planner picks the side
+"""Heals bend the intact sliver over the gap (docs/process.md, heal): the planner picks the side
 from the geometry, and the simulator refuses a heal whose sliver a release evaporated.
 
 The symmetry test is the one that would have caught heals on a fixed side: mirroring a
@@ -22,13 +22,21 @@ from stackcad.simulate import simulate
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def _job(name: str) -> Job:
-    return runpy.run_path(str(EXAMPLES / f"{name}.py"))["stack"].compile()
+def _job(name: str, material) -> Job:
+    return runpy.run_path(str(EXAMPLES / f"{name}.py"))["stack"].compile(material=material)
 
 
 @pytest.fixture(scope="module")
-def jobs() -> dict[str, Job]:
-    return {name: _job(name) for name in ("scissors", "pinball", "robot", "horse")}
+def jobs(tmp_path_factory) -> dict[str, Job]:
+    """The examples planned with a profile whose heal calibration allows a heal across a
+    release's doubled gap and over a loose part below: the plans where the side matters."""
+    shipped = Path(__file__).resolve().parents[1] / "src/stackcad/machine/profiles/materials/acrylic-3mm.toml"
+    text = shipped.read_text().replace(
+        "[heal]\n", '[heal]\nmax_gap = 0.4\nkeepout_below = 0.000001\ncalibrated = ["max_gap", "keepout_below"]\n', 1
+    )
+    wide = tmp_path_factory.mktemp("profiles") / "wide-heals.toml"
+    wide.write_text(text)
+    return {name: _job(name, wide) for name in ("scissors", "pinball", "robot", "horse")}
 
 
 def _flip(op):
@@ -51,7 +59,7 @@ def test_pinball_flipper_covers_heal_inside_their_axle_circle(jobs):
     cover is intact; outside, the gap would be 0.6 mm with nothing to bridge it."""
     job = jobs["pinball"]
     for heal in (op for op in job.ops if op.kind == "heal"):
-        outcome = simulate(job.sheet_maps, [_flip(op) if op is heal else op for op in job.ops], job.stages)
+        outcome = simulate(job.sheet_maps, [_flip(op) if op is heal else op for op in job.ops], job.stages, job.process)
         assert any("sliver" in p.message and "release" in p.message for p in outcome.errors)
 
 

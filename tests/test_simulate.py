@@ -6,8 +6,9 @@ import re
 
 import pytest
 from shapely.geometry import Point, box
-from simhelpers import Ops, circle, disc, one_stage, rect, sheet
+from simhelpers import Ops, circle, disc, one_stage, rect, sheet, spiral
 
+from stackcad.process.constants import DEFAULT_PROCESS, Process
 from stackcad.process.ops import Stage
 from stackcad.simulate import Outcome, Piece, Problem, simulate
 
@@ -22,8 +23,8 @@ def labels(outcome: Outcome) -> list[tuple]:
     return sorted((p.labels for p in outcome.pieces), key=repr)
 
 
-def run(maps, ops: Ops, stages=None) -> Outcome:
-    return simulate(maps, ops.ops, stages or one_stage(len(maps)))
+def run(maps, ops: Ops, stages=None, process=DEFAULT_PROCESS) -> Outcome:
+    return simulate(maps, ops.ops, stages or one_stage(len(maps)), process)
 
 
 # -- one sheet --------------------------------------------------------------------------
@@ -219,9 +220,13 @@ def overhang_ops(heal=True, heal_side="left") -> Ops:
     return ops
 
 
+# the release beside the healed cut doubles its gap: only a calibrated heal_max_gap allows it
+WIDE_HEALS = Process(heal_max_gap=0.4, calibrated=("heal_max_gap",))
+
+
 def test_overhang_healed_is_ok_without_warning():
     maps = [sheet(0, ("h", SMALL)), sheet(1, ("h", LARGE))]
-    out = run(maps, overhang_ops())
+    out = run(maps, overhang_ops(), process=WIDE_HEALS)
     assert out.ok and out.problems == [], out.summary()
     assert out.piece_of("h").sheets == (0, 1)
 
@@ -267,12 +272,12 @@ def test_a_declared_sever_is_listed_not_failed():
     ops = Ops()
     outline = ops.cut(0, rect(4, 4, 16, 16))
     ops.release(outline, "right", 1)
-    weld = ops.add("weld", 1, [(6, 10), (14, 10)], False, None)
-    ops.ops[weld].declared_severs = (1,)  # an interior weld: cuts sheet 1 on purpose
+    weld = ops.add("weld", 1, spiral(10, 10, 4.0), False, None)
+    ops.ops[weld].declared_severs = (1,)  # the axle spiral: cuts sheet 1 on purpose
     out = run(maps, ops)
     assert out.ok and kinds(out) == ["declared sever"]
     (d,) = out.declared
-    assert d.sheet == 1 and "weld 2 cuts body 'h' in sheet 1 along 8.0 mm" in d.message and "on purpose" in d.message
+    assert d.sheet == 1 and "weld 2 cuts body 'h' in sheet 1 along" in d.message and "on purpose" in d.message
 
 
 def test_heal_below_the_top_is_invalid():
@@ -328,7 +333,7 @@ def test_closed_cavity_in_one_stage_traps_its_surplus():
     ops.release(hole, "right", 2)  # the lid would hold the cavity's surplus
     # the release took the lid's sliver inside the hole: the heal bends the one outside it
     ops.heal(2, rect(8, 8, 12, 12, grow=-0.1, ccw=False), "left")
-    out = run(cavity_maps(), ops)
+    out = run(cavity_maps(), ops, process=WIDE_HEALS)  # the heal's gap is doubled by release 3
     assert kinds(out) == ["trapped surplus"], out.summary()
     (p,) = out.errors
     assert p.sheet == 1 and p.bodies == ("box",) and HOLE.contains(Point(p.location))

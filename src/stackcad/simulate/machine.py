@@ -279,8 +279,9 @@ class Machine:
 
 def is_spiral(op: Op) -> bool:
     """Whether an op's path is an axle spiral (docs/process.md): open, turning one way only, in
-    smooth steps, at least half a turn, and opening out (the curvature of its last third at
-    most 0.8 of its first third's). A ring, closed or with a gap, turns evenly or at corners."""
+    smooth steps, at least half a turn, and opening out (the curvature at one end's third at
+    most 0.8 of the other's: path order may run it either way). A ring, closed or with a
+    gap, turns evenly or at corners."""
     if op.closed or len(op.points) < 8:
         return False
     c = np.asarray(op.points, dtype=float)
@@ -298,7 +299,7 @@ def is_spiral(op: Op) -> bool:
     length = (step[:-1] + step[1:]) / 2
     first = abs(turn[:third].sum()) / length[:third].sum()
     last = abs(turn[-third:].sum()) / length[-third:].sum()
-    return last <= 0.8 * first
+    return min(first, last) <= 0.8 * max(first, last)
 
 
 def _stations(line: LineString, end: float, spacing: float = 0.5) -> list[Point]:
