@@ -196,6 +196,10 @@ class StagePlanner:
         asked = self._asked(overlap)
         if any(r.spiral is False for r in asked):
             return False
+        # an axle is solid: a spiral through an overlap round a bore would crack the part
+        # round it, which only the axle spiral may (docs/process.md)
+        if poly.interiors and not any(r.spiral for r in asked):
+            return False
         # the spiral cuts every sheet above too: only the pin's own body or surplus may lie there
         for m in self.maps[i + 2 : self.top + 1]:
             others = (r for r in m.regions if r.label not in (body, None))

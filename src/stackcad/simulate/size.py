@@ -1,6 +1,6 @@
 """Designed size: where a release trims a body, the part comes out smaller than drawn.
 
-A release evaporates the sliver beside its parent (PROCESS.md, release): on the far side of
+A release evaporates the sliver beside its parent (docs/process.md, release): on the far side of
 the parent's kerf from the part that stays at size. Where that sliver is a body's material
 in its sheet, the body loses it: its edge moves in by up to the release offset plus the
 release's own half kerf. The planner avoids that where it can (a pin gets the paper's spiral
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Point
+from shapely.geometry import LineString, Point, Polygon
 
 from ..errors import fmt_point
 from ..model.sheetmap import SheetMap
@@ -42,6 +42,9 @@ def trims(machine: Machine, sheet_maps: list[SheetMap]) -> list[Problem]:
         healed = machine.healed_zones(sheet)
         for op_id, line in lines:
             op = machine.ran[op_id]
+            parent = machine.ran.get(op.parent)
+            if parent is not None:  # op.side is the parent's side: read it along the parent's travel
+                line = along(line, parent.line)
             trimmed = _trimmed(line, op.side, half, sheet_map, healed, reach, outlines)
             for body, (depth, length, where) in sorted(trimmed.items()):
                 found.append(_problem(op, machine.ran.get(op.parent), sheet, len(maps), body, depth, length, where))
@@ -86,6 +89,22 @@ def _trimmed(line: LineString, side: str, half: float, sheet_map: SheetMap, heal
         ):
             entry[0], entry[2] = depth, edge
     return {body: tuple(v) for body, v in out.items()}
+
+
+def along(line: LineString, parent) -> LineString:
+    """``line`` run the way ``parent`` runs (path order may reverse a release, not its side)."""
+    coords = list(line.coords)
+    if len(coords) < 2 or parent.length == 0:
+        return line
+    if line.is_closed and parent.is_closed and len(coords) >= 4:
+        same = Polygon(coords).exterior.is_ccw == Polygon(list(parent.coords)).exterior.is_ccw
+        return line if same else LineString(coords[::-1])
+    mid = line.length / 2
+    a, b = line.interpolate(max(mid - 1e-3, 0.0)), line.interpolate(min(mid + 1e-3, line.length))
+    s = parent.project(line.interpolate(mid))
+    c, d = parent.interpolate(max(s - 1e-3, 0.0)), parent.interpolate(min(s + 1e-3, parent.length))
+    dot = (b.x - a.x) * (d.x - c.x) + (b.y - a.y) * (d.y - c.y)
+    return line if dot >= 0 else LineString(coords[::-1])
 
 
 def _from_lowest(line: LineString) -> LineString:
