@@ -1,4 +1,4 @@
-"""No op goes deeper than the process allows (PROCESS.md: 24 mm, bubbles beyond): "auto"
+"""No op goes deeper than the process allows (docs/process.md: 24 mm, bubbles beyond): "auto"
 adds the stage breaks, explicit stages that break the limit are refused."""
 
 from __future__ import annotations

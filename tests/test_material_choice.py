@@ -61,7 +61,7 @@ def test_material_for_picks_the_nearest_nominal_thickness():
 
 def test_unequal_thicknesses_follow_the_recursion_sheet_by_sheet():
     """thickness=[3, 2, 3]: S_1 of the top sheet (3 mm), then S_{n+1} = S_n^(a t + b) with
-    each next sheet's t going down: 2 mm, then 3 mm (PROCESS.md, Settings). By hand, with
+    each next sheet's t going down: 2 mm, then 3 mm (docs/process.md, Settings). By hand, with
     acrylic-3mm's S_1 = 28.3, a = -0.020, b = 0.854:
     S_2 = 28.3^(0.814) = 15.20 mm/s, S_3 = S_2^(0.794) = 8.68 mm/s."""
     stack = Stack(sheets=3, thickness=[3, 2, 3], size=(60, 40), name="unequal")

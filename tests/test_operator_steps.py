@@ -105,7 +105,7 @@ def test_remove_is_what_the_simulation_lifts_out(jobs, name):
 def test_box_removes_only_the_surplus_the_lid_would_trap(box):
     """Two stages (the fewest: the lid alone after sheets 0-2), and at the break only what
     would be trapped under the lid: the cavity over the drawer and the ring round it. The
-    frame stays in place, keeping the stack from shifting (PROCESS.md, Stages)."""
+    frame stays in place, keeping the stack from shifting (docs/process.md, Stages)."""
     assert [s.sheets for s in box.stages] == [[0, 1, 2], [0, 1, 2, 3]]
     second = box.stages[1].remove
     assert all(e["forces_break"] and "trapped under body 'bottom' in sheet 3" in e["why"] for e in second)

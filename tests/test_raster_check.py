@@ -1,6 +1,6 @@
 """The vector simulator against an independent brute-force raster one.
 
-The raster simulator below knows nothing of simulate.py: it reads PROCESS.md's table
+The raster simulator below knows nothing of simulate.py: it reads docs/process.md's table
 straight onto a grid of 0.05 mm cells. Severs block the grid edges along a path; a fusion
 links the cells of two sheets that lie within a strip width of the path on its side; a
 release drops its parent's links on its side from interface ``m-1`` up; a heal unblocks the

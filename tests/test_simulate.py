@@ -1,4 +1,4 @@
-"""The simulator on hand-built cases: each PROCESS.md rule, and the verdicts it leads to."""
+"""The simulator on hand-built cases: each docs/process.md rule, and the verdicts it leads to."""
 
 from __future__ import annotations
 
@@ -252,7 +252,7 @@ def test_overhang_unhealed_splits_the_body():
 
 
 def test_unwanted_sever_that_leaves_the_body_whole_is_a_crack_and_fails():
-    """PROCESS.md (corrected): the object would come out cracked, so verify fails."""
+    """docs/process.md (corrected): the object would come out cracked, so verify fails."""
     maps = [sheet(0, ("h", LARGE)), sheet(1, ("h", LARGE))]
     ops = Ops()
     outline = ops.cut(0, rect(4, 4, 16, 16))
@@ -352,7 +352,7 @@ def test_closed_cavity_in_two_stages_is_ok():
     out = run(cavity_maps(), ops, stages)
     assert out.ok and out.problems == [], out.summary()
     # only the cavity's surplus, which the lid would cover, comes out at the break; the
-    # frame stays in place (PROCESS.md, Stages) and comes out at the end
+    # frame stays in place (docs/process.md, Stages) and comes out at the end
     assert labels(out) == [("box",), (None,), (None,)]
     assert out.piece_of("box").sheets == (0, 1, 2)
     removed = [what for stage, what in out.removed]

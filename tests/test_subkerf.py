@@ -1,4 +1,4 @@
-"""Features narrower than the kerf (PROCESS.md, Outcome; issue 12, item 6): compile refuses a
+"""Features narrower than the kerf (docs/process.md, Outcome; issue 12, item 6): compile refuses a
 gap between two bodies, a hole or slot in a body and a sliver of a body thinner than the kerf,
 per sheet, with its place and size; an edge two bodies share directly is the kerf's running
 clearance, not a gap. ``allow_subkerf = true`` in the material profile makes them warnings."""

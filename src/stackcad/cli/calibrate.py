@@ -26,6 +26,11 @@ def calibrate():
     Check the machine's unverified facts first (speed, Z direction, pen colours, page):
     stackcad calibrate machine --machine uls-vls4.60 -o check/    (run it; read MACHINE-CHECK.txt)
     stackcad calibrate machine --machine uls-vls4.60 --record max_speed=9.6 ... -o my-vls.toml
+
+    
+    Measure what a heal bridges (assumed until measured: docs/process.md):
+    stackcad calibrate heal -o heals/    (run it; read HEAL-CALIBRATION.txt)
+    stackcad calibrate heal --results heals/heal.measurements.csv -o my-acrylic.toml
     """
 
 
@@ -162,3 +167,34 @@ def machine(machine, material, formats, records, force, output):
     left = ", ".join(check.machine.unverified) or "nothing"
     click.echo(f"machine check for {check.machine.name}: wrote {len(written)} files to {output}; "
                f"read {CHECK_FILE} (unverified: {left})")
+
+
+@calibrate.command()
+@click.option("--material", default=None, help="Material profile (name or TOML path) the heals are for; with --results, the profile to copy.")
+@click.option("--machine", default=None, help="Machine profile name or TOML path (default: the default machine).")
+@click.option("--format", "formats", default=None, help="Comma-separated: svg,las,lbrn2,gcode,dxf (default: the machine's).")
+@click.option("--results", type=click.Path(dir_okay=False, exists=True, path_type=Path),
+              help="The filled-in heal.measurements.csv: write the profile with the measured figures to -o instead of the job.")
+@click.option("--force", is_flag=True, help="Write into a folder holding files stackcad did not write.")
+@click.option("-o", "--output", required=True, type=click.Path(path_type=Path),
+              help="Folder for the calibration job; with --results, the profile (.toml) to write.")
+def heal(material, machine, formats, results, force, output):
+    """Write the heal calibration job, or fit heal_max_gap and heal_keepout_below from its results.
+
+    \b
+    The two heal figures docs/process.md marks as assumptions: the widest gap a heal bridges
+    (healed squares with gaps of 1, 1.5 and 2 kerfs, the paper's heal specimen) and how near
+    the defocused pass may come to a loose part below (tabs under healed edges).
+    HEAL-CALIBRATION.txt says what to look for and the --results command to run afterwards.
+    """
+    from ..calibration.heal import INSTRUCTIONS, heal_calibration, heal_profile
+    from ..calibration.result import write_all
+
+    if results is not None:
+        write_all({output: heal_profile(results, material).encode("utf-8")})
+        click.echo(f"wrote {output}: compile with --material {output}")
+        return
+    cal = heal_calibration(material, machine)
+    fmts = [f.strip() for f in formats.split(",")] if formats else None
+    written = cal.save(output, formats=fmts, force=force)
+    click.echo(f"heal calibration for {cal.material.name}: wrote {len(written)} files to {output}; read {INSTRUCTIONS}")

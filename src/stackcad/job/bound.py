@@ -7,13 +7,13 @@ the ops, so a planner that does more than it must shows as a job time above it
 - **severs**: every boundary between two labels in a sheet (``Segment.required``) must be
   severed in the stage that lays that sheet on, and the laser cuts from the top down: where
   boundaries of several sheets lie on one line, one cut through the lowest of them severs
-  them all, through it and every sheet above it in the stage (PROCESS.md: a cut severs
+  them all, through it and every sheet above it in the stage (docs/process.md: a cut severs
   ``k..top``). Each piece of boundary is counted once, at the time per mm of that cut (a
   weld of the same sheets, if the profile's measured weld speed were faster: never for the
   speed model, whose welds go deeper);
 - **releases**: that cut fuses its sheets together on both sides (interfaces ``k..top-1``);
   where the labels right beside the line differ across one of them (a body over surplus,
-  two bodies), PROCESS.md has no other way to part them than a release through the sheets
+  two bodies), docs/process.md has no other way to part them than a release through the sheets
   above that interface, along the cut. Counted at the release's own depth, the length of
   the boundary less ``release_offset`` times its turning (an offset path on the inside of
   a turn is that much shorter);

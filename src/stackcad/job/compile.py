@@ -132,7 +132,7 @@ def _settings(material, machine, top: float):
 
     The material follows the sheets: its single-sheet speed ``S_1`` is for the sheet a cut
     enters first, the top one; lower sheets enter through the speed model's recursion with
-    their own thickness (PROCESS.md, Settings). With no material given, the shipped profile
+    their own thickness (docs/process.md, Settings). With no material given, the shipped profile
     of the top sheet's thickness is taken.
     """
 

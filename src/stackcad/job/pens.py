@@ -3,7 +3,7 @@
 Each distinct setting of a stage (operation kind, sheets cut through, defocus) becomes
 one :class:`Pen` with power, speed (from the material's speed model), PPI, Z offset and
 air assist, carrying its toolpaths. The depth of an operation in a stage whose top
-sheet is ``t`` (PROCESS.md):
+sheet is ``t`` (docs/process.md):
 
 - ``cut`` at ``k``: through sheets ``k..t``;
 - ``weld`` at ``k``: through ``k..t`` and ``weld_depth`` (30 %) of ``k-1``;
@@ -17,7 +17,7 @@ numbers the job was planned with; laser settings (speeds, power, PPI, air) come 
 material profile.
 
 Run order. Pens run one after another, so the ops of one pen run together. The order of
-pens keeps ``job.ops`` (the planner's execution order) wherever PROCESS.md allows and
+pens keeps ``job.ops`` (the planner's execution order) wherever docs/process.md allows and
 enforces its rules where a plain grouping could break them: cuts and welds deepest first,
 every release after its parent, heal cuts after everything else and defocused passes
 last. Within a pen, toolpaths keep job order (inner contours before outer ones).
@@ -34,7 +34,7 @@ several speeds: the calibration pattern's speed ladder (stackcad.calibration) us
 
 Delivered settings. A pen's ``speed``, ``power`` and ``passes`` are what the machine will
 run, on its own steps (:func:`deliver`); every writer writes them as they are. Depth
-follows the energy per mm, power / speed (PROCESS.md), so where no speed step is within
+follows the energy per mm, power / speed (docs/process.md), so where no speed step is within
 ``ENERGY_TOLERANCE`` of the model's, power is lowered in proportion at the next slower
 step (or passes are added, where the machine profile allows). ``required_speed`` and
 ``required_power`` keep what the model asked; :func:`energy_problems` names every pen still
@@ -60,7 +60,7 @@ if TYPE_CHECKING:
 
 Point2 = tuple[float, float]
 
-#: Pass kinds, in the order PROCESS.md runs them when nothing else decides.
+#: Pass kinds, in the order docs/process.md runs them when nothing else decides.
 PASS_KINDS: tuple[str, ...] = ("cut", "weld", "release", "heal-cut", "heal-defocus")
 _PARENTS = ("cut", "weld")
 _HEALS = ("heal-cut", "heal-defocus")
@@ -280,7 +280,7 @@ def _offset(path: Toolpath, distance: float) -> list[tuple[tuple[Point2, ...], b
 def _run_order(
     passes: list[tuple[_Setting, Toolpath]], ops: list[Op], thickness: dict[int, float], weld_depth: float
 ) -> list[_Setting]:
-    """Settings in run order: job order where PROCESS.md's rules allow, the rules where not."""
+    """Settings in run order: job order where docs/process.md's rules allow, the rules where not."""
     first: dict[_Setting, int] = {}
     for setting, _ in passes:
         first.setdefault(setting, len(first))

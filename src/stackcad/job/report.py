@@ -1,12 +1,12 @@
 """The human-readable report of a job: operations, stages, joint strengths, warnings.
 
 Stages are the operator's steps (``Stage.steps``, written by the planner from the
-simulation of its plan: PROCESS.md "Stages"), each stage's focus height, and after the last
+simulation of its plan: docs/process.md "Stages"), each stage's focus height, and after the last
 stage what comes out. ``stage_steps`` and ``stage_focus`` also serve stages without steps
 (made by hand, or read from an older job.json): the steps their sheets imply.
 
 Joint strength follows the paper's measurements: a weld holds ``weld_strength_kpa`` over
-a ``joint_width`` wide path, a heal ``heal_strength_kpa`` (PROCESS.md). A joint is the
+a ``joint_width`` wide path, a heal ``heal_strength_kpa`` (docs/process.md). A joint is the
 fused length between one body's material in two adjacent sheets, read along each path
 from the design's labels either side of it, minus what releases take away.
 """

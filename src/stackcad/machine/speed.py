@@ -1,6 +1,6 @@
 """The speed model: how fast the laser may move to cut or weld through a stack.
 
-PROCESS.md ("Settings (speed model)") and the paper fix the power at 100 % and set the
+docs/process.md ("Settings (speed model)") and the paper fix the power at 100 % and set the
 depth by speed alone, with the recursion
 
     S_{n+1} = S_n ** (a * t + b)

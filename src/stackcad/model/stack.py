@@ -70,7 +70,7 @@ class Stack:
         tolerance: chordal tolerance for discretising curves, mm, 0.0001 to 1. Defaults to 0.01.
         snap: how far a horizontal face may sit from a sheet boundary, mm, 0 to 0.1.
             Defaults to 1e-3.
-        process: process constants for warnings about limits. Defaults to PROCESS.md's.
+        process: process constants for warnings about limits. Defaults to docs/process.md's.
 
     Every number is checked here, where it enters: a real number (not a string or a
     bool), finite and in range, or a StackDefinitionError saying which, the range and what

@@ -1,8 +1,8 @@
-"""The planner: sheet maps -> cut, weld, release and heal operations, in stages (PROCESS.md).
+"""The planner: sheet maps -> cut, weld, release and heal operations, in stages (docs/process.md).
 
 The planner works on the *arrangement* of a stage: every boundary between different
 labels in the stage's new sheets (plus interior weld paths), noded into segments. A
-segment has one label per sheet on each side, so each question PROCESS.md asks becomes a
+segment has one label per sheet on each side, so each question docs/process.md asks becomes a
 lookup along the segment's column of sheets:
 
 - which sheets need a sever here (labels differ) -> the op's depth ``k`` (the lowest);

@@ -57,7 +57,7 @@ on different chords, not design features (slicing merges the ones a single body 
 def check_subkerf(
     maps: list[SheetMap], bodies: dict[str, list[str]], process: Process, tolerance: float, allow: bool = False
 ) -> list[str]:
-    """Refuse the features of the design narrower than the kerf (PROCESS.md, Outcome).
+    """Refuse the features of the design narrower than the kerf (docs/process.md, Outcome).
 
     Per sheet: surplus thinner than the kerf between body material (a gap between two
     bodies, a hole or slot in one), and body material thinner than the kerf (a sliver).

@@ -444,7 +444,7 @@ class StagePlanner:
         return out
 
     def _heal_side(self, piece: LineString, near: STRtree | None) -> str:
-        """The side of ``piece`` where the top sheet's sliver is intact (PROCESS.md, heal): the
+        """The side of ``piece`` where the top sheet's sliver is intact (docs/process.md, heal): the
         healed body's material within the heal offset, with no release running through it.
 
         Chosen from the geometry, never a fixed side: which side is "left" depends on the

@@ -162,7 +162,7 @@ def _deepest(maps: list[SheetMap], process: Process, lo: int, top: int) -> float
 
 
 def _depth_breaks(maps: list[SheetMap], process: Process) -> dict[int, str]:
-    """Stage breaks that keep every op within the deepest cut (PROCESS.md: bubbles beyond;
+    """Stage breaks that keep every op within the deepest cut (docs/process.md: bubbles beyond;
     the paper feeds taller objects in increments), each with its reason."""
     limit, out, lo = process.max_stack_height, {}, 0
     for top in range(len(maps)):

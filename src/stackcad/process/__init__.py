@@ -1,4 +1,4 @@
-"""The process: PROCESS.md's vocabulary. ``constants`` holds its numbers (``Process``),
+"""The process: docs/process.md's vocabulary. ``constants`` holds its numbers (``Process``),
 ``ops`` the operations a plan is made of (``Op``, ``Stage``). The simulator that executes
 them is the room above, ``stackcad.simulate``."""
 

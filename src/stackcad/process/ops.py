@@ -1,6 +1,6 @@
 """Operations and stages: what the laser is told to do, in execution order.
 
-The kinds and their parameters are PROCESS.md's table:
+The kinds and their parameters are docs/process.md's table:
 
 - ``cut``: severs sheets ``sheet .. top`` along the path; fuses interfaces ``sheet .. top-1``
   on both sides (interface ``i`` joins sheet ``i`` and ``i+1``).
@@ -93,7 +93,7 @@ PER_PEN_Z = "per-pen Z"
 """The ``unless`` of a step a machine with per-pen Z does by itself (the table moves around
 a heal's defocused pass: its pen carries the Z offset)."""
 STEP_KINDS: tuple[str, ...] = ("remove", "lay", "focus", "lower table", "raise table")
-"""What a manual step does (``step["do"]``), PROCESS.md "Stages"."""
+"""What a manual step does (``step["do"]``), docs/process.md "Stages"."""
 
 
 @dataclass
@@ -156,7 +156,7 @@ class Stage:
 
 
 # ----------------------------------------------------------------------------------------
-# the operator's steps (PROCESS.md, "Stages")
+# the operator's steps (docs/process.md, "Stages")
 
 
 def stack_height(thickness: Sequence[float], sheets: Sequence[int]) -> float:

@@ -1,7 +1,7 @@
 """The simulator: the process model, executed. Which pieces come out of the machine.
 
 ``simulate`` (``run.py``) runs a job's operations over the sheets' region maps under the rules of
-PROCESS.md and compares what comes out with the design. It shares no reasoning with the
+docs/process.md and compares what comes out with the design. It shares no reasoning with the
 planner, only the rules:
 
 - A cut or weld leaves a *sever line* in every sheet it goes through. Lines have no width:
@@ -17,9 +17,9 @@ planner, only the rules:
 - Pieces are the connected components of cells joined by strips. Between stages the user
   lifts out every surplus piece that nothing lies on; its material is void from then on.
 
-Where PROCESS.md leaves room, these are the readings:
+Where docs/process.md leaves room, these are the readings:
 
-- A release's ``side`` is the side of its *parent's* path (PROCESS.md: "offset to side of
+- A release's ``side`` is the side of its *parent's* path (docs/process.md: "offset to side of
   the parent's path"); a release path that lies on the other side is an invalid op. A
   release without a path releases the whole parent on that side; one with a path only
   along that path, so partial releases work. In sheets the parent never went through

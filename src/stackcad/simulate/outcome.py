@@ -77,7 +77,7 @@ class Piece:
 @dataclass(frozen=True)
 class Lifted:
     """A surplus piece the user takes out at the stage break after stage ``stage``, as the
-    simulation lifts it (nothing lies on it: PROCESS.md, "Stages")."""
+    simulation lifts it (nothing lies on it: docs/process.md, "Stages")."""
 
     stage: int
     """Index of the stage it is lifted out after."""

@@ -23,7 +23,7 @@ _CORE = 1e-3
 class Design:
     """The sheet maps, with each label's zone: its regions shrunk by about a kerf.
 
-    PROCESS.md judges labels away from the design's boundaries: kerf compensation leaves a
+    docs/process.md judges labels away from the design's boundaries: kerf compensation leaves a
     half-kerf sliver of surplus on every part by design.
     """
 
@@ -260,7 +260,7 @@ def _minus(faces: np.ndarray, void: list[Polygon]) -> np.ndarray:
 
 
 def _evaporated(cell: Polygon, release_offset: float) -> bool:
-    """A cell narrower than the release offset evaporates (PROCESS.md, "Outcome: pieces").
+    """A cell narrower than the release offset evaporates (docs/process.md, "Outcome: pieces").
 
     Its core, what lies more than half the offset (and a little) from its edges, is empty
     or mere specks: outer corners of a sliver ring keep a core of ~1e-3 mm².

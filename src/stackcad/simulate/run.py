@@ -28,7 +28,7 @@ def simulate(
 
     Between stages the user lifts out what the next stage's instructions name
     (``Stage.remove``, when the stage has steps); without instructions, only the surplus
-    that must come out (PROCESS.md, Stages): free pieces (nothing lies on them) that a later
+    that must come out (docs/process.md, Stages): free pieces (nothing lies on them) that a later
     sheet's body would cover. The frame and other loose surplus stay, keeping the stack
     from shifting. ``keep`` names
     pieces to leave in all the same, ``(stage index, point inside it)``, with what lies

@@ -12,7 +12,7 @@ path starts and which way each open path runs:
    takes away its parent's fusion only, so the kept fusion must not be released less).
    Releases merge only with releases of the same parent and side, heals only with heals
    that close the same side of the gap.
-2. Precedence (``enclosures``): PROCESS.md cuts inner contours before the contour that
+2. Precedence (``enclosures``): docs/process.md cuts inner contours before the contour that
    encloses them, within one setting. A contour is any ring of the pen's linework (a
    closed path, or open paths that meet): polygonising the pen's paths gives faces, and
    every ring bounding a face (outside or hole) or a group of faces encloses the paths
@@ -37,7 +37,7 @@ path starts and which way each open path runs:
 
 Sides. Reversing an open path swaps its left and right. A heal's side is its own (the side
 of its offset cut), so a reversed heal swaps its side. A release's side is its parent's
-(PROCESS.md: "offset to side of the parent's path"), so a reversed cut or weld swaps the
+(docs/process.md: "offset to side of the parent's path"), so a reversed cut or weld swaps the
 side of its releases, while a release path itself may run either way. A closed path keeps
 its direction and only starts at another vertex. A heal's two passes (offset cut, then
 defocused pass) come from one op, so they share one order: the heal-cut pen decides it.

@@ -45,7 +45,7 @@ def enclosures(paths: Sequence[tuple[Sequence[Point], bool]]) -> list[tuple[int,
 
 
 def violations(job: "Job", machine=None, material=None) -> list[str]:
-    """Where ``job.ops`` breaks PROCESS.md's order rules; empty when it keeps them all.
+    """Where ``job.ops`` breaks docs/process.md's order rules; empty when it keeps them all.
 
     Checked: every release after its parent; every heal after every cut, weld and release
     of its stage (so after every sever it can close); cuts and welds of a stage deepest
