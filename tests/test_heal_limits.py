@@ -11,6 +11,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from build123d import Circle, Pos, Rectangle
 from shapely.geometry import box
@@ -215,3 +217,68 @@ def test_the_bearing_block_declares_no_crack():
     # the shaft's own spiral only: nothing cut through the block on purpose
     assert out.declared and all(p.bodies == ("shaft1",) for p in out.declared)
     assert not [op for op in job.ops if op.declared_severs and not is_spiral(op)]
+
+
+# -- the heal calibration ----------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def heal_files() -> dict[str, bytes]:
+    from stackcad.calibration.heal import heal_calibration
+
+    return heal_calibration().outputs()
+
+
+def test_the_heal_calibration_job_and_its_files(heal_files):
+    from stackcad.calibration.heal import GAPS, heal_calibration
+
+    cal = heal_calibration()
+    heals = [op for op in cal.job.ops if op.kind == "heal"]
+    assert len(heals) == len(GAPS) + 5 and all(op.sheet == 1 and op.stage == 1 for op in heals)
+    widening = [op for op in cal.job.ops if "widens it" in op.note]
+    # the second cut's kerf merges with the first: gaps of 1.5 and 2 kerfs
+    for op, g in zip(widening, GAPS[1:]):
+        square = next(o for o in cal.job.ops if o.note == f"gap {g:g} kerf: the square")
+        assert op.points[0][0] == pytest.approx(square.points[0][0] - (g - 1) * 0.2)
+    text = heal_files["HEAL-CALIBRATION.txt"].decode()
+    assert "1.5 kerf (0.30 mm)" in text and "stackcad calibrate heal --results" in text
+    assert heal_files["heal.measurements.csv"].decode().splitlines()[0] == "test,value_mm,result,notes"
+
+
+def test_the_job_sheet_and_readme_list_the_assumed_figures(heal_files):
+    readme = heal_files["README.txt"].decode()
+    assert "ASSUMED: heal_max_gap = 0.2 mm" in readme and "ASSUMED: heal_keepout_below = 0.6 mm" in readme
+    sheet = heal_files["index.html"].decode()
+    assert "heal_max_gap = 0.2 mm is an assumption" in sheet and "stackcad calibrate heal" in sheet
+
+
+def test_the_heal_fit_writes_the_measured_figures(tmp_path):
+    from click.testing import CliRunner
+
+    from stackcad.cli import main
+    from stackcad.machine.profiles import load_material
+
+    results = tmp_path / "heal.measurements.csv"
+    results.write_text(
+        "test,value_mm,result,notes\ngap,0.2,held,\ngap,0.3,held,\ngap,0.4,open,\n"
+        "keepout,1,free,\nkeepout,0.8,free,\nkeepout,0.6,stuck,\nkeepout,0.4,,not run\n"
+    )
+    out = tmp_path / "mine.toml"
+    run = CliRunner().invoke(main, ["calibrate", "heal", "--results", str(results), "-o", str(out)])
+    assert run.exit_code == 0, run.output
+    p = load_material(out).process
+    assert (p.heal_max_gap, p.heal_keepout_below) == (0.3, 0.8) and not p.assumptions()
+    results.write_text("test,value_mm,result\ngap,0.2,maybe\n")
+    bad = CliRunner().invoke(main, ["calibrate", "heal", "--results", str(results), "-o", str(out)])
+    assert bad.exit_code != 0 and "line 2" in bad.output and "held or open" in bad.output
+
+
+def test_a_profile_may_list_only_figures_it_sets(tmp_path):
+    from stackcad.errors import ProfileError
+    from stackcad.machine.profiles import load_material
+
+    shipped = (Path(__file__).resolve().parents[1] / "src/stackcad/machine/profiles/materials/acrylic-3mm.toml").read_text()
+    path = tmp_path / "bad.toml"
+    path.write_text(shipped.replace("[heal]\n", '[heal]\ncalibrated = ["max_gap"]\n', 1))
+    with pytest.raises(ProfileError, match=r"calibrated.*'max_gap'.*only where this file also sets it"):
+        load_material(path)

@@ -43,6 +43,8 @@ def render(
         out.append(f"{kind}: {profile.name} - {profile.description}")
         if not profile.calibrated:
             out += _wrap(f"UNCALIBRATED: {profile.note}", "  ")
+    for figure, value, how in job.process.assumptions():  # docs/process.md: assumed, not measured
+        out += _wrap(f"ASSUMED: {figure} = {value:g} mm, not measured; settled by {how}.", "  ")
     if machine.unverified:
         facts = "; ".join(FACTS[f] for f in machine.unverified)
         out += _wrap(

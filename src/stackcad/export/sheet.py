@@ -60,7 +60,7 @@ def render(job: Job, sets: list[PenSet], machine: Machine, material: Material, n
     body.append(main)
     lifted = removals(job) if any(w.removals for w in works) else {}
     sections = [
-        _calibration(material, machine),
+        _calibration(material, machine, job),
         _object(job),
         _section("overview", "At a glance", overview(works)),
         *(_stage(job, w, machine, frame, lifted.get(w.stage.index, []), (name, formats)) for w in works),
@@ -131,9 +131,12 @@ def _contents(works: list[StageWork]) -> ET.Element:
     return _h("nav", {"aria-label": "stages"}, links)
 
 
-def _calibration(material: Material, machine: Machine) -> ET.Element | None:
+def _calibration(material: Material, machine: Machine, job: Job) -> ET.Element | None:
     items = [_h("li", _h("strong", f"{kind} {p.name} is not calibrated: "), p.note)
              for kind, p in (("Material", material), ("Machine", machine)) if not p.calibrated]
+    # the process figures that are assumptions (docs/process.md), whatever the profile says
+    items += [_h("li", _h("strong", f"{name} = {value:g} mm is an assumption: "), f"measured by {how}.")
+              for name, value, how in job.process.assumptions()]
     if not items:
         return None
     return _section("uncalibrated", "Before you start: uncalibrated settings", _h("ul", *items), cls="alert")
