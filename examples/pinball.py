@@ -51,7 +51,9 @@ for i, (x, y) in enumerate(((42, 145), (65, 162), (86, 140))):
     stack.extrude(Pos(x, y) * Circle(4), sheets=2, name=f"bumper_{i}_cap")
 
 # the flippers: each turns on the paper's axle with cover, welded to the playfield below
-# and to its cover above (circle weld only: a spiral would sever the axle in sheet 1)
+# and to its cover above. The planner welds the axle down with the paper's spiral (6.3 mm of
+# weld, 9.2 N), not along its circle (12.6 mm, 18.5 N), so that no release trims the
+# flipper's bore; stack.weld(..., spiral=False) trades the size back for the strength.
 for side, pivot, angle in (("left", (30, 48), -25), ("right", (80, 48), 205)):
     tip = (pivot[0] + 22 * math.cos(math.radians(angle)), pivot[1] + 22 * math.sin(math.radians(angle)))
     bar = Pos((pivot[0] + tip[0]) / 2, (pivot[1] + tip[1]) / 2) * Rot(0, 0, angle) * Rectangle(22, 6)

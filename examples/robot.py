@@ -7,10 +7,12 @@ shoulder. Each arm turns on the paper's axle with cover (``stackcad.masters``), 
 to the torso below and to its cover above: the arms are loose, everything else is one
 welded body.
 
-The paper's robot is a plain pyramid (no heals); these arms need one heal each, where the
-axle's cut passes through the shoulder cover. Each arm is cut lying on the torso, inside
-its outline: an arm reaching past the torso's edge would be cut through by the torso's
-outline in sheet 0, and that cut could only be healed with the arms on top (two stages).
+The paper's robot is a plain pyramid (no heals). Here the shoulder covers go on in a second
+stage, after the arms and axles are cut: in one stage the axle's cut would pass through the
+cover, and its heal would bridge the gap the release beside it doubles, over the arm's
+clearance (docs/process.md). Each cover is welded to its axle by a ring healed inside the
+cover. Each arm is cut lying on the torso, inside its outline: an arm reaching past the
+torso's edge would be cut through by the torso's outline in sheet 0.
 
     stackcad build examples/robot.py -o out/robot
 """
@@ -50,8 +52,9 @@ for side, x in zip(("left", "right"), pair(12)):
 
 # sheet 1: the arms, hanging from the shoulders along the torso's sides, each turning on
 # the paper's axle with cover: the axle is welded to the torso below and to the cover above.
-# These axles are small, so they are welded along their circle only: the paper's spiral
-# weld (spiral=True) would also cut through the axle in sheet 1, which cannot be healed there.
+# The planner welds each axle to the torso with the paper's spiral (11.8 mm of weld, 17.3 N),
+# not along its circle (15.7 mm, 23.1 N): a circle weld's release would trim the arm's bore,
+# while the spiral leaves the kerf as the only clearance. stack.weld(..., spiral=False) trades back.
 PIVOT_Y = 72.0
 for side, x in zip(("left", "right"), pair(23)):
     shoulder = axle_with_cover(stack, (x, PIVOT_Y), radius=2.5, sheets=1, cover_size=9, name=f"{side}_axle")

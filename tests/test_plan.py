@@ -45,11 +45,12 @@ def test_overhang_heals_the_top_sheet():
     job = stack.compile()
     outcome = job.verify()
     assert outcome.ok, outcome
-    assert len(job.stages) == 1
+    # in one stage the stem's cut through the cap would be healed across the gap its release
+    # doubles (an assumption the default profile does not make): the cap goes on after it,
+    # welded by a ring that is healed in one kerf's gap
+    assert len(job.stages) == 2 and "heal_max_gap" in job.stages[1].reason
     heals = [op for op in job.ops if op.kind == "heal"]
-    assert heals and all(op.sheet == 1 for op in heals)
-    # the stem's outline (160 mm) is cut through the cap and healed along its whole length
-    assert sum(op.length for op in heals) == pytest.approx(4 * 40, rel=0.02)
+    assert heals and all(op.sheet == 1 and op.stage == 1 for op in heals)
     assert not [w for w in outcome.warnings if w.kind == "unwanted sever"]
 
 
@@ -63,13 +64,16 @@ def test_scissors_blades_come_out_loose(scissors):
     assert set(bottom[0].sheets) == {0, 1, 2}  # blade, axle and cover in one piece
     assert set(top[0].sheets) == {1}
     kinds = _kinds(job)
-    assert kinds["weld"] == 1 and kinds["heal"] == 1  # the paper's steps (c) and (e)
+    # the paper's steps (c) and (e), with the cover laid on after the axle's cut: its heal
+    # would bridge the gap a release doubles, over the top blade's clearance
+    assert kinds["weld"] == 2 and kinds["heal"] == 1 and len(job.stages) == 2
     # the paper's axle: its circle is cut, a spiral inside it welds it to the bottom blade
     weld = next(op for op in job.ops if op.kind == "weld")
-    assert weld.sheet == 1 and not weld.closed and weld.declared_severs == (1, 2)
+    assert weld.sheet == 1 and not weld.closed and weld.declared_severs == (1,)  # the cover goes on later
     heal = next(op for op in job.ops if op.kind == "heal")
-    circle = job.op(heal.parent)
-    assert heal.sheet == 2 and circle.kind == "cut" and circle.sheet == 1 and circle.closed
+    ring = job.op(heal.parent)  # the cover welded to the axle in stage 2, its ring healed
+    assert heal.sheet == 2 and heal.stage == 1 and ring.kind == "weld" and ring.sheet == 2
+    circle = next(op for op in job.ops if op.kind == "cut" and op.sheet == 1 and op.closed and op.length < 30)
     # so nothing releases the circle in sheet 1: the top blade's bore keeps its size
     assert not [op for op in job.ops if op.kind == "release" and op.parent == circle.id and op.sheet == 1]
     # releases run after their parents, heals last
@@ -92,7 +96,8 @@ def test_closed_box_needs_two_stages():
     assert job.stages[0].sheets == [0, 1] and job.stages[1].sheets == [0, 1, 2]
     text = job.stages[1].instructions.lower()
     assert "remove" in text and "sheet 1" in text and "(50.0, 50.0)" in text
-    assert "trapped" in job.stages[1].reason
+    # the cavity's surplus would be trapped, and the lid's heal would bridge a doubled gap
+    assert "trapped" in job.stages[1].reason or "heal_max_gap" in job.stages[1].reason
 
 
 def test_closed_box_in_one_stage_is_refused():
@@ -125,8 +130,9 @@ def test_middle_sheet_overhang_solved_with_two_stages():
     job = _middle_overhang().compile()
     outcome = job.verify()
     assert outcome.ok, outcome
-    assert len(job.stages) == 2
-    assert "healing" in job.stages[1].reason and "sheet 1" in job.stages[1].reason
+    # a third stage: the top sheet's heal would bridge the gap a release doubles
+    assert len(job.stages) == 3
+    assert all("heal" in s.reason for s in job.stages[1:])
     heals = [op for op in job.ops if op.kind == "heal"]
     assert heals and all(op.sheet == job.stages[op.stage].top for op in heals)
 
@@ -195,20 +201,20 @@ def test_spiral_weld_in_the_axle(scissors):
     scissors.weld("bottom_blade", "axle", spiral=True)
     job = scissors.compile()
     assert job.verify().ok
-    assert len(job.stages) == 1
-    (spiral,) = [op for op in job.ops if op.kind == "weld" and not op.closed]
+    assert len(job.stages) == 2  # the cover goes on after the axle's cut (see the blades' test)
+    (spiral,) = [op for op in job.ops if op.kind == "weld" and "spiral" in op.note]
     assert spiral.sheet == 1
     # inside the axle (r = 4 at (112, 25)), at least 0.5 mm from its edge
     for x, y in spiral.points:
         assert ((x - 112) ** 2 + (y - 25) ** 2) ** 0.5 <= 3.5 + 1e-6
     # a 1 mm pitch spiral out to r = 3.5 is about pi r^2 / pitch long
     assert spiral.length == pytest.approx(3.14159 * 3.5**2, rel=0.15)
-    # the paper cuts the spiral through its axle and the cover on purpose: declared, never
+    # the paper cuts the spiral through its axle on purpose (the cover goes on later): declared, never
     # healed (a heal's defocused pass would come within a kerf of the turning blade)
-    assert spiral.declared_severs == (1, 2)
+    assert spiral.declared_severs == (1,)
     assert not any(op.kind == "heal" and op.parent == spiral.id for op in job.ops)
     declared = job.verify().declared
-    assert {p.sheet for p in declared} == {1, 2} and all(f"weld {spiral.id} cuts" in p.message for p in declared)
+    assert {p.sheet for p in declared} == {1} and all(f"weld {spiral.id} cuts" in p.message for p in declared)
 
 
 def test_weld_strength_adds_weld_length(scissors):
