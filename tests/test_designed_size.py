@@ -61,7 +61,7 @@ def test_a_pin_gets_the_papers_spiral_and_its_bore_keeps_its_size():
     job = pivot().compile()
     outcome = job.verify()
     assert outcome.ok, outcome.problems
-    (spiral,) = [op for op in job.ops if op.kind == "weld"]
+    (spiral,) = [op for op in job.ops if op.kind == "weld" and op.sheet == 1]  # the cover's ring welds sheet 2
     assert not spiral.closed and spiral.sheet == 1 and "spiral" in spiral.note
     circle = next(op for op in job.ops if op.kind == "cut" and op.sheet == 1 and op.closed and op.length < 30)
     assert not [op for op in job.ops if op.kind == "release" and op.parent == circle.id and op.sheet == 1]
@@ -77,7 +77,7 @@ def test_spiral_false_keeps_the_circle_weld_and_warns_of_the_trimmed_bore():
     job = pivot(spiral=False).compile()
     outcome = job.verify()
     assert outcome.ok, outcome.problems
-    (weld,) = [op for op in job.ops if op.kind == "weld"]
+    (weld,) = [op for op in job.ops if op.kind == "weld" and op.sheet == 1]
     assert weld.closed and weld.sheet == 1
     (warning,) = _undersize(outcome)
     assert warning.bodies == ("lever",) and warning.sheet == 1
@@ -134,5 +134,7 @@ def test_the_scissors_top_blade_keeps_its_size_when_the_bottom_blade_is_cut_firs
     stack = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "scissors.py"))["stack"]
     (warned,) = {p.bodies for p in _undersize(stack.compile().verify())}
     assert warned == ("top_blade",)
-    outcome = stack.compile(stages=[[0], [1, 2]]).verify()
+    # one stage per sheet: [[0], [1, 2]] would heal the axle's cut in the cover across the gap
+    # its release doubles, which the default profile does not allow
+    outcome = stack.compile(stages="incremental").verify()
     assert outcome.ok and not _undersize(outcome)

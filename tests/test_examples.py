@@ -102,9 +102,21 @@ def test_pyramids_need_no_heals(compiled, name):
     assert len(c.job.stages) == 1
 
 
-@pytest.mark.parametrize("name", ["scissors", "pinball", "robot", "campus", "air_hockey"])
+@pytest.mark.parametrize("name", ["campus", "air_hockey"])
 def test_one_stage(compiled, name):
     assert len(compiled(name).job.stages) == 1
+
+
+@pytest.mark.parametrize("name", ["scissors", "pinball", "robot"])
+def test_axle_covers_go_on_after_the_axles_cut(compiled, name):
+    """In one stage the axle's cut through its cover would be healed across the gap its
+    release doubles, over the moving part's clearance: neither is proven (docs/process.md),
+    so the covers' sheet is laid on after the cut, and no heal is over a loose part."""
+    c = compiled(name)
+    assert [s.top for s in c.job.stages] == [1, 2]
+    assert "heal_max_gap" in c.job.stages[1].reason
+    assert all(op.stage == 1 for op in c.job.ops if op.kind == "heal")
+    assert not [op for op in c.job.ops if op.declared_severs and "spiral" not in op.note]
 
 
 def test_horse_needs_two_stages_for_the_surplus_between_its_gears(compiled):

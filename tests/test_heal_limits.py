@@ -282,3 +282,19 @@ def test_a_profile_may_list_only_figures_it_sets(tmp_path):
     path.write_text(shipped.replace("[heal]\n", '[heal]\ncalibrated = ["max_gap"]\n', 1))
     with pytest.raises(ProfileError, match=r"calibrated.*'max_gap'.*only where this file also sets it"):
         load_material(path)
+
+
+def test_the_boxlid_needs_two_stages_and_no_unproven_heal():
+    """The issue's boxlid: a base, a ring wall round a cavity, a lid; one body. The cavity's
+    surplus comes out before the lid goes on; no heal bridges a doubled gap, nothing is
+    declared severed."""
+    stack = Stack(sheets=3, thickness=3, size=(100, 80), name="boxlid")
+    outline = Pos(50, 40) * Rectangle(60, 40)
+    stack.extrude(outline, sheets=0, name="base")
+    stack.extrude(outline - Pos(50, 40) * Rectangle(40, 20), sheets=1, name="wall")
+    stack.extrude(outline, sheets=2, name="lid")
+    job = stack.compile()
+    out = job.verify()
+    assert out.ok, out.summary()
+    assert len(job.stages) == 2 and not out.declared
+    assert not [op for op in job.ops if op.declared_severs]

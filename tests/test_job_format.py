@@ -119,7 +119,7 @@ BROKEN = [  # (mutation, what the message says, whether the schema alone sees it
     (_set("sheets.2.index", 5), "sheets[2].index is 5: sheets are listed bottom first", False),
     (_set("work_area.height", INF), "work_area.height must be a finite number, got inf", True),
     (_set("ops.0.sheet", 9), "ops[0].sheet is 9, but there is no sheet 9", False),
-    (_set("ops.0.stage", 4), "ops[0].stage is 4, but there is no stage 4 (there is stage 0 only)", False),
+    (_set("ops.0.stage", 4), "ops[0].stage is 4, but there is no stage 4 (there are stages 0..1)", False),
     (_set("ops.0.kind", "engrave"), "ops[0].kind must be one of 'cut', 'weld', 'release', 'heal', got 'engrave'", True),
     (_set("ops.0.side", "up"), "ops[0].side must be one of 'left', 'right', got 'up'", True),
     (_set("ops.0.id", True), "ops[0].id must be a whole number, got true", True),

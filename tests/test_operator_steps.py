@@ -132,12 +132,12 @@ def test_horse_names_the_surplus_between_the_gears_as_the_reason(horse):
 
 
 def test_slider_break_removes_nothing_that_can_stay(slider):
-    """The slider's break exists because no plan cuts sheet 1 with sheet 2 on, not for a
-    piece: the channel's surplus may stay in (it comes out with the rest at the end), so
-    the operator is asked to remove nothing, and the simulation, which follows the
-    instructions, agrees."""
+    """The slider's break exists because a cut would need a heal below the top sheet (an
+    interior ring weld's, which may not stay a crack), not for a piece: the channel's surplus may
+    stay in (it comes out with the rest at the end), so the operator is asked to remove
+    nothing, and the simulation, which follows the instructions, agrees."""
     _, second = slider.stages
-    assert second.remove == [] and "no plan passes with sheet 2 on while sheet 1 is cut" in second.reason
+    assert second.remove == [] and "would need healing under sheet 2" in second.reason
     assert not [s for s in second.steps if s["do"] == "remove"]
     outcome = slider.simulate()
     assert outcome.ok and outcome.lifted == []

@@ -53,6 +53,9 @@ class Hint:
 
     sheet: int
     reason: str
+    soft: bool = False
+    """Taken only when the plan fails the simulation too, after what the simulation finds
+    (trapped surplus names the break better): a heal the profile does not prove."""
 
 
 @dataclass
@@ -496,7 +499,7 @@ class StagePlanner:
         if near is not None and p.kerf + p.release_offset > p.heal_max_gap + 1e-6:
             hits = near.query(beside, predicate="dwithin", distance=p.kerf / 2)
             if len(hits[0]):
-                return Hint(j - 1, (
+                return Hint(j - 1, soft=True, reason=(
                     f"{where} across a {p.kerf + p.release_offset:.2f} mm gap (the cut's kerf and a release "
                     f"beside it), wider than heal_max_gap {p.heal_max_gap:g} mm: sheet {j} goes on after the cut "
                     f"(`stackcad calibrate heal` measures the gap a heal bridges)"
@@ -510,7 +513,7 @@ class StagePlanner:
                     continue
                 gap = region.polygon.boundary.distance(piece)
                 if gap < p.heal_keepout_below - 1e-6:
-                    return Hint(j - 1, (
+                    return Hint(j - 1, soft=True, reason=(
                         f"{where} {gap:.2f} mm over the kerf of loose part '{region.label}' in sheet {i}, nearer "
                         f"than heal_keepout_below {p.heal_keepout_below:g} mm: sheet {j} goes on after the cut "
                         f"(`stackcad calibrate heal` measures how near a heal may pass)"

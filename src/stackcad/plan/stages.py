@@ -51,7 +51,7 @@ def plan(
     for _ in range((max_rounds or n) + 1):
         stage_list = _stages(breaks, n, reasons)
         ops, hints = _plan_stages(maps, process, stage_list, requests)
-        new = {h.sheet: h.reason for h in hints if h.sheet not in breaks and h.sheet < n - 1}
+        new = {h.sheet: h.reason for h in hints if not h.soft and h.sheet not in breaks and h.sheet < n - 1}
         if new and not fixed:
             breaks |= set(new)
             reasons.update(new)
@@ -69,9 +69,12 @@ def plan(
         for p in outcome.errors:
             if p.kind == "trapped surplus" and p.sheet is not None and p.sheet < n - 1 and p.sheet not in breaks:
                 trapped[p.sheet] = f"surplus in sheet {p.sheet} at {fmt_point(*p.location)} would be trapped"
-        if trapped and not fixed:
-            breaks |= set(trapped)
-            reasons.update(trapped)
+        # a heal the profile does not prove: the sheet goes on after the cut (docs/process.md)
+        soft = {h.sheet: h.reason for h in hints if h.soft and h.sheet not in breaks and h.sheet < n - 1}
+        found = {**soft, **trapped}
+        if found and not fixed:
+            breaks |= set(found)
+            reasons.update(found)
             continue
         if not fixed and len(breaks) < n - 1:
             # no problem points at a sheet: try one more break anywhere, then one stage per sheet
