@@ -45,10 +45,16 @@ proportions rather than minutes on your cutter; the report adds an allowance per
 the speed model asks (within 2 %), which on the ULS's coarse speed steps means lower power at
 a slower step. The paper's times are for its own designs, whose sizes it does not give.
 
-The campus and the air hockey table are the paper's pyramids: no heals. The robot's arms
-and the pinball's flippers turn on the paper's axle with cover, whose cut through the
-cover is healed from the side where the cover is intact (inside the axle circle: the release
-outside it evaporates the other side). The horse needs two stages, as in the paper: its body
+The campus and the air hockey table are the paper's pyramids: no heals. The scissors'
+blade, the robot's arms and the pinball's flippers turn on the paper's axle with cover: the
+circle is cut (the kerf is the running clearance, nothing trims the bore) and a spiral inside
+it welds the axle down. In one stage the circle's cut would go through the cover, and its heal
+would bridge the gap the release outside it doubles, right over the moving part's clearance:
+neither is proven (see "Assumed process figures"), so the cover's sheet goes on in a second
+stage, after the circle is cut, and is welded to the axle by a ring healed inside the cover.
+That is one more operator step, and less laser time, as each cut goes through fewer sheets. The scissors' top blade shares the bottom blade's outline, so the release that frees
+it trims it by 0.2 mm; verify says so, and `stack.compile(stages="incremental")` (the bottom
+blade cut alone first) makes it at size, for one more operator step. The horse needs two stages, as in the paper: its body
 covers the surplus between the gears, which is the only piece taken out before the top sheet
 goes on (the frame stays in place). Every op of every example is needed: deleting any op, or
 flipping the side of a release or heal, fails verify (`tests/test_mutations.py`)."""

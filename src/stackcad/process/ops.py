@@ -43,9 +43,10 @@ class Op:
     parent: int | None = None
     note: str = ""
     declared_severs: tuple[int, ...] = ()
-    """Sheets where the op severs body material on purpose: an interior weld (the paper's
-    spiral through an axle) cuts the sheets above the interface it welds. Verify lists such
-    severs with their length instead of failing; every other sever through a body fails."""
+    """Sheets where the op severs body material on purpose: the paper's axle spiral cuts the
+    sheets above the interface it welds. Verify lists such severs with their length, and only
+    for an op whose path is a spiral (docs/process.md); every other sever through a body
+    fails, declared or not."""
 
     @property
     def line(self) -> LineString:
