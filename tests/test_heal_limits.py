@@ -298,3 +298,23 @@ def test_the_boxlid_needs_two_stages_and_no_unproven_heal():
     assert out.ok, out.summary()
     assert len(job.stages) == 2 and not out.declared
     assert not [op for op in job.ops if op.declared_severs]
+
+
+def test_a_calibrated_profile_keeps_the_one_stage_plan():
+    """An overhang (a cap wider than its stem): the stem's cut through the cap is healed
+    across the gap its release doubles. Where the heal calibration measured that a heal
+    bridges that, the planner keeps the one-stage plan; by default the cap goes on later."""
+    from stackcad.plan import plan
+
+    stack = Stack(sheets=2, thickness=3, size=(100, 100), name="overhang")
+    stack.extrude(Pos(50, 50) * Rectangle(40, 40), sheets=0, name="stem")
+    stack.extrude(Pos(50, 50) * Rectangle(60, 60), sheets=1, name="cap")
+    maps = stack.sheet_maps()
+    proven = Process(heal_max_gap=0.4, calibrated=("heal_max_gap",))
+    ops, stages, _ = plan(maps, proven)
+    assert len(stages) == 1 and simulate(maps, ops, stages, proven).ok
+    heals = [op for op in ops if op.kind == "heal"]
+    assert sum(op.length for op in heals) == pytest.approx(4 * 40, rel=0.02)  # the stem's outline
+    assert not simulate(maps, ops, stages).ok  # the default profile refuses that heal
+    ops, stages, _ = plan(maps, DEFAULT_PROCESS)
+    assert len(stages) == 2 and simulate(maps, ops, stages).ok
