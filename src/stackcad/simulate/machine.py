@@ -218,17 +218,21 @@ class Machine:
         p = self.process
         line = _path(op)
         other = "right" if op.side == "left" else "left"
-        stations = _stations(line, p.kerf)
+        spacing = 0.1
+        stations = _stations(line, p.kerf, spacing)
         widest, by, at = p.kerf, None, None
         for release_id, rel in self.evaporated[op.sheet]:
             if rel.distance(line) > p.kerf + 1e-3:
                 continue
-            for m in stations:
-                gap = rel.distance(m)
-                # a release whose kerf reaches the cut's kerf, on the side away from the sliver
-                if gap <= p.kerf + 1e-3 and p.kerf + gap > widest + 1e-6:
-                    if _side_of(line, _nearest(rel, m)) == other:
-                        widest, by, at = p.kerf + gap, release_id, m
+            # a release whose kerf reaches the cut's kerf, on the side away from the sliver,
+            # running beside it for a kerf's length at least (one crossing it widens nothing)
+            beside = [(rel.distance(m), m) for m in stations]
+            beside = [(d, m) for d, m in beside if d <= p.kerf + 1e-3 and _side_of(line, _nearest(rel, m)) == other]
+            if len(beside) * spacing < 2 * p.kerf:
+                continue
+            d, m = max(beside, key=lambda t: t[0])
+            if p.kerf + d > widest + 1e-6:
+                widest, by, at = p.kerf + d, release_id, m
         if by is None or widest <= p.heal_max_gap + 1e-6:
             return None
         return (
