@@ -103,14 +103,17 @@ def test_fastest_stages_is_the_quickest_plan_tried_and_says_what_each_costs():
     fast = stack.compile(stages="fastest")
     assert fast.verify().ok
     options = fast.extras["stage_options"]
-    assert options[0]["stages"] == [[0, 1, 2]] and options[0]["total_seconds"] == pytest.approx(
+    # the fewest breaks first: the cover's sheet goes on after the axle's cut (docs/process.md, heal)
+    assert options[0]["stages"] == [[0, 1], [2]] and options[0]["total_seconds"] == pytest.approx(
         auto.timing().all_seconds, abs=0.1
     )
     (chosen,) = [o for o in options if o["chosen"]]
     assert chosen["total_seconds"] == min(o["total_seconds"] for o in options)
     assert chosen["total_seconds"] == pytest.approx(fast.timing().all_seconds, abs=0.1)
     assert [st.top for st in fast.stages] == [g[-1] for g in chosen["stages"]]
-    # each cut through fewer sheets: less laser time, at the cost of operator steps
-    assert len(fast.stages) > len(auto.stages)
-    assert chosen["laser_seconds"] < options[0]["laser_seconds"] and chosen["manual_steps"] > options[0]["manual_steps"]
+    # one more break (one stage per sheet) cuts each sheet alone: less laser time, but its
+    # operator steps cost more than it saves, so the fewest-break plan stays
+    more = options[1]
+    assert more["stages"] == [[0], [1], [2]] and len(fast.stages) == len(auto.stages)
+    assert more["laser_seconds"] < options[0]["laser_seconds"] and more["manual_steps"] > options[0]["manual_steps"]
     assert "stage plans tried" in fast.report() and "<- chosen" in fast.report()
