@@ -79,7 +79,7 @@ def test_compile_and_save_tell_their_steps(tmp_path, scissors):
     begun = [e for e in recorder.events if e[0] == "begin"]
     names = [e[1] for e in begun]
     assert names[:2] == ["checking the design", "planning stages of 3 sheets"]
-    assert ("note", f"{len(job.ops)} ops in 1 stage") in recorder.events
+    assert ("note", f"{len(job.ops)} ops in {len(job.stages)} stages") in recorder.events
     # ordering: one unit per pen, as many as the pen plan has
     at = names.index("ordering paths")
     pens = sum(len(s.pens) for s in job.pen_plan())
