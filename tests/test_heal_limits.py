@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 from build123d import Circle, Pos, Rectangle
-from shapely.geometry import box
+from shapely.geometry import LineString, box
 from simhelpers import Ops, circle, one_stage, rect, sheet, spiral
 
 from stackcad import Stack
@@ -240,6 +240,15 @@ def test_the_heal_calibration_job_and_its_files(heal_files):
     for op, g in zip(widening, GAPS[1:]):
         square = next(o for o in cal.job.ops if o.note == f"gap {g:g} kerf: the square")
         assert op.points[0][0] == pytest.approx(square.points[0][0] - (g - 1) * 0.2)
+    # each keep-out heal comes d from its tab's cut (the rule's distance) along one edge only
+    from stackcad.calibration.heal import DISTANCES
+
+    tabs = [op for op in cal.job.ops if op.note.startswith("tab for")]
+    kept = [op for op in heals if op.note.startswith("keep-out")]
+    for tab, heal, d in zip(tabs, kept, DISTANCES):
+        assert tab.line.distance(heal.line) == pytest.approx(d)
+        far = [LineString(e) for e in zip(heal.points, heal.points[1:] + heal.points[:1])]
+        assert sorted(round(tab.line.distance(e), 3) for e in far)[1] >= 4.0
     text = heal_files["HEAL-CALIBRATION.txt"].decode()
     assert "1.5 kerf (0.30 mm)" in text and "stackcad calibrate heal --results" in text
     assert heal_files["heal.measurements.csv"].decode().splitlines()[0] == "test,value_mm,result,notes"

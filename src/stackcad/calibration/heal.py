@@ -7,8 +7,8 @@
   sheet when pushed by hand was bridged: ``heal_max_gap`` is the widest gap that held, with
   every narrower one holding too.
 - **Keep-out row**: a loose tab is cut in sheet 0 (stage 1); sheet 1 goes on (stage 2) and a
-  healed square's edge runs 1.0, 0.8, 0.6, 0.4 and 0.2 mm beside the tab's kerf. A tab that
-  still slides out after the job was not welded by the defocused heat:
+  healed square's edge runs 1.0, 0.8, 0.6, 0.4 and 0.2 mm from the tab's cut (centre to
+  centre). A tab that still lifts out after the job was not welded by the defocused heat:
   ``heal_keepout_below`` is the nearest distance whose tab stayed free, with every farther
   one free too.
 
@@ -91,9 +91,10 @@ def heal_calibration(material: "Material | str | Path | None" = None, machine: "
                 (x - grow, y + SQUARE + grow)]
 
     # keep-out row: loose tabs in sheet 0, cut in stage 0
-    tabs = [(10.0 + 32.0 * k, 10.0) for k in range(len(DISTANCES))]
+    # (20 x 15 mm, 5 mm inside the square above it on three sides: only its right edge is near)
+    tabs = [(10.0 + 32.0 * k, 15.0) for k in range(len(DISTANCES))]
     for (x, y), d in zip(tabs, DISTANCES):
-        add(0, "cut", 0, [(x, y), (x + 20, y), (x + 20, y + 25), (x, y + 25)], note=f"tab for {d:g} mm")
+        add(0, "cut", 0, [(x, y), (x + 20, y), (x + 20, y + 15), (x, y + 15)], note=f"tab for {d:g} mm")
     # gap row and keep-out row in sheet 1, stage 1
     for k, g in enumerate(GAPS):
         x, y = 10.0 + 40.0 * k, 55.0
@@ -102,10 +103,11 @@ def heal_calibration(material: "Material | str | Path | None" = None, machine: "
             add(1, "cut", 1, square(x, y, (g - 1) * kerf), note=f"gap {g:g} kerf: widens it")
         add(1, "heal", 1, square(x, y), side="left", note=f"gap {g:g} kerf: the heal")
     for (x, y), d in zip(tabs, DISTANCES):
-        # the square's right edge runs d beside the tab's right kerf edge (kerf/2 off its path)
-        sx = x + 20 + kerf / 2 + d + kerf / 2 - SQUARE
-        add(1, "cut", 1, square(sx, y), note=f"keep-out {d:g} mm: the square")
-        add(1, "heal", 1, square(sx, y), side="left", note=f"keep-out {d:g} mm: the heal")
+        # the square's right edge (the healed cut) runs d from the tab's cut below, centre to
+        # centre: the distance docs/process.md's keep-out rule measures
+        sx, sy = x + 20 + d - SQUARE, y - 5
+        add(1, "cut", 1, square(sx, sy), note=f"keep-out {d:g} mm: the square")
+        add(1, "heal", 1, square(sx, sy), side="left", note=f"keep-out {d:g} mm: the heal")
     sheets = [SheetMap(i, i * t, t, WIDTH, HEIGHT, [Region(None, box(0, 0, WIDTH, HEIGHT))]) for i in (0, 1)]
     stages = [Stage(0, [0], focus=t), Stage(1, [0, 1], "Lay the second sheet on top, aligned with the first.",
                                            focus=2 * t)]
@@ -128,9 +130,9 @@ def instructions(cal: HealCalibration) -> str:
         "",
         f"1. Gap row (back, left to right): three {SQUARE:g} mm squares healed across gaps of {gaps}.",
         "   Push each square with a thumb: it stays in its sheet ('held') or falls out ('open').",
-        "2. Keep-out row (front, left to right): squares healed " + ", ".join(f"{d:g}" for d in DISTANCES)
-        + " mm beside the kerf of",
-        "   the tab under them. Lift the top sheet off, then try to slide each tab out of the bottom sheet:",
+        "2. Keep-out row (front, left to right): squares whose right edge is healed " + ", ".join(f"{d:g}" for d in DISTANCES),
+        "   mm from the cut of the tab under it (centre to centre). Lift the top sheet off, then try to lift",
+        "   each tab out of the bottom sheet:"
         "   it moves ('free') or is welded in place ('stuck').",
         "",
         f"Write each result in {MEASUREMENTS} (test, value_mm, result), then:",
