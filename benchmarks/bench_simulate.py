@@ -1,6 +1,6 @@
 """Time simulate() on a full bed: 600 x 300 mm, 6 sheets, ~1,000 regions.
 
-A grid of objects, planned the way the planner plans them (PROCESS.md): stepped pyramids
+A grid of objects, planned the way the planner plans them (docs/process.md): stepped pyramids
 of squares or discs (cut the base at its depth and release the inside, weld each level
 and release it outside and, above the level, inside), and columns under a larger top in
 the top sheet (cut the column, release the overhang's underside, cut the top, heal the

@@ -1,6 +1,6 @@
 """Operations and stages: what the laser is told to do, in execution order.
 
-The kinds and their parameters are PROCESS.md's table:
+The kinds and their parameters are docs/process.md's table:
 
 - ``cut``: severs sheets ``sheet .. top`` along the path; fuses interfaces ``sheet .. top-1``
   on both sides (interface ``i`` joins sheet ``i`` and ``i+1``).
@@ -44,9 +44,10 @@ class Op:
     parent: int | None = None
     note: str = ""
     declared_severs: tuple[int, ...] = ()
-    """Sheets where the op severs body material on purpose: an interior weld (the paper's
-    spiral through an axle) cuts the sheets above the interface it welds. Verify lists such
-    severs with their length instead of failing; every other sever through a body fails."""
+    """Sheets where the op severs body material on purpose: the paper's axle spiral cuts the
+    sheets above the interface it welds. Verify lists such severs with their length, and only
+    for an op whose path is a spiral (docs/process.md); every other sever through a body
+    fails, declared or not."""
 
     @property
     def line(self) -> LineString:
@@ -94,7 +95,7 @@ PER_PEN_Z = "per-pen Z"
 """The ``unless`` of a step a machine with per-pen Z does by itself (the table moves around
 a heal's defocused pass: its pen carries the Z offset)."""
 STEP_KINDS: tuple[str, ...] = ("remove", "lay", "focus", "lower table", "raise table")
-"""What a manual step does (``step["do"]``), PROCESS.md "Stages"."""
+"""What a manual step does (``step["do"]``), docs/process.md "Stages"."""
 
 
 @dataclass
@@ -157,7 +158,7 @@ class Stage:
 
 
 # ----------------------------------------------------------------------------------------
-# the operator's steps (PROCESS.md, "Stages")
+# the operator's steps (docs/process.md, "Stages")
 
 
 def stack_height(thickness: Sequence[float], sheets: Sequence[int]) -> float:
