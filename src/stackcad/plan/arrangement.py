@@ -157,6 +157,7 @@ class Arrangement:
         self.first_new = first_new
         self.sheets = list(range(0, self.top + 1))
         self._void = self._removed_surplus()
+        self._slivers: dict[int, Polygon] = {}
 
     # -- labels -------------------------------------------------------------------
     def _removed_surplus(self) -> list:
@@ -197,7 +198,10 @@ class Arrangement:
         "spiral" | "strength") for spirals) noded into segments, each with its labels (and,
         with ``reach``, the labels within a fusion's reach: ``near_left`` and the like)."""
         lines = []
-        for i in range(self.first_new, self.top + 1):
+        # the top old sheet's boundaries too: a weld of the first new sheet fuses it, and a
+        # new outline lying partly over its parts and partly over what was taken out (a
+        # lid over walls and a cavity) is welded where it lies over a part and cut elsewhere
+        for i in range(max(self.first_new - 1, 0), self.top + 1):
             for b in self.maps[i].boundaries():
                 lines.extend(b.geometry.geoms)
         lines += [w[0] for w in weld_lines]
@@ -256,18 +260,33 @@ class Arrangement:
         for geoms in side_strips(lines, NEAR, shifts, junctions, reach=NEAR + self.process.kerf / 2):
             found = [[set() for _ in self.sheets] for _ in lines]
             # sheets cut in an earlier stage carry half a kerf of surplus on each part,
-            # which stayed with the part when the surplus around it was taken out
+            # which stayed with the part when the surplus around it was taken out: a strip
+            # that comes that near a part touches it. That sliver is the part's, so the
+            # widening finds parts only (surplus it alone reaches lies beyond the sliver)
             widened = shapely.buffer(geoms, self.process.kerf / 2) if self.first_new else geoms
             for sheet in self.sheets:
                 regions = self.maps[sheet].regions
-                probe = widened if sheet < self.first_new else geoms
+                old = sheet < self.first_new
                 # against the regions cut in small pieces: a strip beside one part then costs
                 # the same however many holes the surplus around it has
-                for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(probe)):
-                    if area > NEAR * 1e-3:
+                for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(widened if old else geoms)):
+                    if area > NEAR * 1e-3 and (regions[j].label is not None or not old):
                         found[i][sheet].add(regions[j].label)
+                if old:  # surplus beyond the parts' slivers
+                    beyond = shapely.difference(geoms, self._sliver(sheet))
+                    for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(beyond)):
+                        if area > NEAR * 1e-3 and regions[j].label is None:
+                            found[i][sheet].add(None)
             sides.append([self._as_present(f, g) for f, g in zip(found, geoms)])
         return sides[0], sides[1]
+
+    def _sliver(self, sheet: int):
+        """The parts of an old sheet with the half kerf of surplus each kept (see ``near``)."""
+        if sheet not in self._slivers:
+            parts = shapely.union_all(self._bodies(sheet)) if self._bodies(sheet) else Polygon()
+            self._slivers[sheet] = parts.buffer(self.process.kerf / 2)
+            shapely.prepare(self._slivers[sheet])
+        return self._slivers[sheet]
 
     def _as_present(self, sets: list[set], strip) -> tuple:
         """Label sets per sheet, with surplus of old sheets that was taken out read as void."""

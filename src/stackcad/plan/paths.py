@@ -79,6 +79,60 @@ def offset_path(path: LineString, d: float, nodes: set) -> LineString:
     return LineString([tuple(start)] + coords + [tuple(end)])
 
 
+def join_offsets(paths: list[LineString], laid: list[LineString], shifts: list[float], nodes: set) -> list[LineString]:
+    """``laid`` (the kerf offsets of ``paths``) with no leg back to the design line where
+    one path hands on to the next at a change of setting (two path ends meet there, not a
+    junction), both moved the same way: they meet where their offsets cross (a mitre at a
+    corner, the shared point on a straight run).
+
+    A leg back to the design point would leave the design's corner between two zero-width
+    severs, a speck that the kerf really clears, in the surplus: a later stage's weld
+    rounding the corner then reads as fusing it.
+    """
+    ends: dict[tuple, list[tuple[int, int]]] = {}
+    for i, path in enumerate(paths):
+        if is_ring(path):
+            continue
+        for which in (0, -1):
+            ends.setdefault(node_key(path.coords[which]), []).append((i, which))
+    out = [list(line.coords) for line in laid]
+    for key, found in sorted(ends.items()):
+        if key in nodes or len(found) != 2:
+            continue
+        (i, wi), (j, wj) = sorted(found, key=lambda e: e[1])  # i ends there, j starts
+        if wi != -1 or wj != 0 or not shifts[i] or abs(shifts[i] - shifts[j]) > 1e-9:
+            continue
+        a, b = out[i], out[j]
+        if len(a) < 3 or len(b) < 3 or node_key(a[-1]) != key or node_key(b[0]) != key:
+            continue
+        meet = _crossing(a[-3], a[-2], b[1], b[2])
+        if meet is None or math.dist(meet, key) > 4 * abs(shifts[i]):
+            continue
+        out[i] = _trimmed(a[:-1], meet, at_end=True)
+        out[j] = _trimmed(b[1:], meet, at_end=False)
+    return [LineString(c) for c in out]
+
+
+def _crossing(p0, p1, q0, q1):
+    """Where the line through ``p0 p1`` meets the line through ``q0 q1`` (their middle if parallel)."""
+    (x1, y1), (x2, y2), (x3, y3), (x4, y4) = p0, p1, q0, q1
+    den = (x1 - x2) * (y3 - y4) - (y1 - y2) * (x3 - x4)
+    if abs(den) < 1e-12 * max(1.0, math.dist(p0, p1) * math.dist(q0, q1)):
+        return ((x2 + x3) / 2, (y2 + y3) / 2) if math.dist(p1, q0) < 1e-3 else None
+    t = ((x1 - x3) * (y3 - y4) - (y1 - y3) * (x3 - x4)) / den
+    return (x1 + t * (x2 - x1), y1 + t * (y2 - y1))
+
+
+def _trimmed(coords: list, meet, at_end: bool) -> list:
+    """``coords`` ending (or starting) at ``meet``: the last (first) vertex moved there."""
+    coords = list(coords)
+    if at_end:
+        coords[-1] = meet
+    else:
+        coords[0] = meet
+    return coords
+
+
 def release_path(op: Op, d: float) -> LineString | None:
     """A release path: the parent's laid path moved ``d`` to its left."""
     line = LineString(list(op.points) + ([op.points[0]] if op.closed else []))

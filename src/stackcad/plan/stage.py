@@ -30,6 +30,7 @@ from .paths import (
     enclosed_area,
     interval,
     is_ring,
+    join_offsets,
     merge_intervals,
     merge_paths,
     offset_path,
@@ -352,9 +353,13 @@ class StagePlanner:
         half = self.process.kerf / 2
         trees: dict[tuple, STRtree] = {}
         parents, laid_paths, releases, hints, heal_pieces = [], [], [], [], []
-        for key, path in paths:
+        laids = join_offsets(
+            [path for _, path in paths],
+            [offset_path(path, key[2] * half, nodes) if key[2] else path for key, path in paths],
+            [key[2] * half for key, _ in paths], nodes,
+        )
+        for (key, path), laid in zip(paths, laids):
             kind, k, sign, ul, ur, interior = key
-            laid = offset_path(path, sign * half, nodes) if sign else path
             op = self._op(kind, k, laid, note=parent_note(kind, k) + (f" ({interior} inside the body)" if interior else ""))
             # an interior weld cuts its body on purpose; a ring's cut in the top sheet is healed
             if interior:

@@ -101,9 +101,10 @@ def _without_idle_releases(maps, ops: list[Op], stages: list[Stage], process: Pr
     """The plan without the releases it does not need (laser time, and a 0.2 mm trim).
 
     The rules release a side wherever a fusion's melt may reach another label, which at a
-    path's junction ends is more than it is: a release whose side joins only surplus along
-    its parent (read a kerf off it, at every interface it releases) is dropped if the job
-    still passes without it."""
+    path's junction ends is more than it is: a release whose side joins only surplus, or
+    only one body, along its parent (read a kerf off it, at every interface it releases) is
+    dropped if the job still passes without it (one body's sheets fused together is a weld,
+    and the release would trim them)."""
     by_id = {op.id: op for op in ops}
     top = {s.index: s.top for s in stages}
     for release in [op for op in ops if op.kind == "release"]:
@@ -118,11 +119,12 @@ def _without_idle_releases(maps, ops: list[Op], stages: list[Stage], process: Pr
 
 
 def _joins_only_surplus(maps, parent: Op, release: Op, top: int, d: float) -> bool:
+    """Whether the release's side holds only surplus, or only one body, at the sheets it frees."""
     left, right = side_points(parent.line, d, stations=7)
-    for p in left if release.side == "left" else right:
-        if any(isinstance(maps[i].label_at(p.x, p.y), str) for i in range(release.sheet - 1, top + 1)):
-            return False
-    return True
+    labels = {maps[i].label_at(p.x, p.y) for p in (left if release.side == "left" else right)
+              for i in range(release.sheet - 1, top + 1)}
+    bodies = {lab for lab in labels if isinstance(lab, str)}
+    return not bodies or (len(bodies) == 1 and bodies == labels)
 
 
 FEWER_TRIES = 24
