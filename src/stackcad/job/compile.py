@@ -3,6 +3,7 @@ and stages, and the paths are ordered inside every pen."""
 
 from __future__ import annotations
 
+from itertools import combinations
 from pathlib import Path
 
 from ..errors import PlanError, ProfileError
@@ -18,9 +19,12 @@ from .report import weld_length_in
 def compile_stack(stack, material=None, machine=None, stages="auto", **options) -> Job:
     """Compile a Stack into a Job. See ``Stack.compile``.
 
-    ``stages="fastest"``: of the plans that pass, the one whose laser time and manual steps
-    (the profile's allowance per step) take least, any number of stage breaks. Starting from
-    the fewest breaks ("auto"), a break is added while one makes the job faster: the paper
+    ``stages="auto"``: the fewest stage breaks that pass, unless one break more saves more
+    than ``BREAK_SAVES`` (15 %) of the job's time, laser and manual steps together (see
+    ``_weighed``). ``stages="fastest"``: of the plans that pass, the one whose laser time and
+    manual steps (the profile's allowance per step) take least, any number of stage breaks.
+    Starting from the fewest breaks ("auto") and the plans with as many breaks put elsewhere,
+    a break is added while one makes the job faster: the paper
     notes that feeding sheets in one by one is faster, as each cut goes through fewer
     sheets, but every break costs the operator steps. ``extras["stage_options"]`` lists
     every plan tried, with its times."""
@@ -32,17 +36,78 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
         subkerf = check_subkerf(maps, bodies, process, stack.tolerance, allow=allow_subkerf)  # warnings if allowed
         requests = stack.weld_requests(process)
     context = (stack, maps, bodies, process, material_name, machine_name, subkerf, requests)
+    if stages == "auto":
+        return _weighed(context, options)
     if stages != "fastest":
         return _compiled(context, stages, options)
     return _fastest(context, options)
 
 
+BREAK_SAVES = 0.15
+"""Share of a job's time (laser and manual steps) that one more stage break must save for
+``stages="auto"`` to take it: a break is one more trip to the laser for the operator."""
+
+SCREEN = 0.15
+"""``stages="auto"`` tries one more break only where the releases and heals, the ops a break
+can spare (the cuts below it then fuse nothing above), are at least this share of the laser
+path: elsewhere no break could save ``BREAK_SAVES``, and each try is a whole plan."""
+
+
+def _weighed(context, options) -> Job:
+    """``stages="auto"``: the fewest stage breaks that pass, or one break more where that saves
+    more than ``BREAK_SAVES`` of the job's time; ``extras["stage_options"]`` lists both."""
+    n = len(context[1])
+    fewest = _compiled(context, "auto", options)
+    sheets = _break_candidates(fewest)
+    if not sheets:
+        return fewest
+    tried = [(fewest, fewest.timing())]
+    for sheet in sheets:
+        try:
+            job = _compiled(context, _groups(_breaks(fewest) | {sheet}, n), options)
+        except PlanError:
+            continue
+        tried.append((job, job.timing()))
+    best, t = min(tried, key=lambda jt: jt[1].all_seconds)
+    if t.all_seconds >= (1 - BREAK_SAVES) * tried[0][1].all_seconds:
+        best = fewest
+    best.extras = {**best.extras, "stage_options": [_option(job, t, job is best) for job, t in tried]}
+    return best
+
+
+def _break_candidates(job: Job) -> list[int]:
+    """Sheets after which one more stage break could spare enough releases and heals: the
+    lowest sheets of the cuts that have releases, where releases and heals are ``SCREEN``
+    of the laser path or more."""
+    length = {kind: sum(op.line.length for op in job.ops if op.kind == kind) for kind in ("cut", "weld", "release", "heal")}
+    if length["release"] + length["heal"] < SCREEN * sum(length.values()):
+        return []
+    by_id = {op.id: op for op in job.ops}
+    breaks = _breaks(job)
+    parents = {by_id[op.parent].sheet for op in job.ops if op.kind == "release" and op.parent in by_id}
+    return sorted(s for s in parents if s < len(job.sheet_maps) - 1 and s not in breaks)
+
+
+MOVES_TRIED = 16
+"""Most break sets of the fewest stages' size that ``stages="fastest"`` tries besides it."""
+
+
 def _fastest(context, options) -> Job:
-    """The fastest plan (see compile_stack), found by adding one stage break at a time."""
+    """The fastest plan (see compile_stack): the fewest breaks, and as many breaks put
+    elsewhere (a two-sheet lid in one stage, say), then one break added at a time."""
     n = len(context[1])
     best = _compiled(context, "auto", options)
     tried = [(best, best.timing())]  # every plan with its time, estimated once
     fastest = tried[0][1].all_seconds
+    moves = [set(c) for c in combinations(range(n - 1), len(_breaks(best))) if set(c) != _breaks(best)]
+    for breaks in moves[:MOVES_TRIED]:
+        try:
+            job = _compiled(context, _groups(breaks, n), options)
+        except PlanError:
+            continue
+        tried.append((job, job.timing()))
+        if tried[-1][1].all_seconds < fastest - 1e-6:
+            best, fastest = job, tried[-1][1].all_seconds
     while True:
         breaks = _breaks(best)
         better = None

@@ -280,7 +280,7 @@ def _stage_option_lines(job) -> list[str]:
     options = job.extras.get("stage_options")
     if not options:
         return []
-    lines = ["stage plans tried (stages=\"fastest\"; laser time + manual steps):"]
+    lines = ["stage plans tried (laser time + manual steps; \"auto\" takes a break that saves over 15 %):"]
     for o in options:
         groups = " | ".join(",".join(str(s) for s in g) for g in o["stages"])
         mark = "  <- chosen" if o["chosen"] else ""
