@@ -220,7 +220,7 @@ class Arrangement:
                 for j in weld_tree.query(mid, predicate="dwithin", distance=1e-4):
                     weld_at, kind = weld_lines[int(j)][1], (weld_lines[int(j)][2:] or [None])[0]
             seg = Segment(piece, left, right, weld_at, kind is not None, kind == "strength")
-            if not seg.required and weld_at is None:
+            if not any(i >= self.first_new for i in seg.required) and weld_at is None:
                 continue  # a boundary of an old sheet only, or between surplus and void
             segments.append(oriented(seg))
         if reach:

@@ -6,7 +6,9 @@ from __future__ import annotations
 import math
 from typing import Iterable
 
+import numpy as np
 import shapely
+import shapely.ops
 import shapely.prepared
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import linemerge, polylabel, substring
@@ -133,19 +135,93 @@ def _trimmed(coords: list, meet, at_end: bool) -> list:
     return coords
 
 
-def release_path(op: Op, d: float) -> LineString | None:
-    """A release path: the parent's laid path moved ``d`` to its left."""
+def release_path(op: Op, d: float, kerf: float) -> LineString | None:
+    """A release path: the parent's laid path moved ``d`` to its left, round at the corners
+    it goes outside of, with a spur into every corner of the parent it cannot follow (see
+    ``sliver_spurs``), so that no point of the sliver is more than a kerf from both."""
     line = LineString(list(op.points) + ([op.points[0]] if op.closed else []))
     if op.closed:
-        return offset_path(line, d, set())
-    moved = line.offset_curve(d, join_style="mitre", mitre_limit=4.0)
+        return sliver_spurs(offset_path(line, d, set()), line, kerf)
+    moved = line.offset_curve(d, join_style="round", quad_segs=4)
     parts = [p for p in getattr(moved, "geoms", [moved]) if not p.is_empty]
     if not parts:
         return None
     out = max(parts, key=lambda p: p.length)
     if Point(out.coords[0]).distance(Point(line.coords[0])) > Point(out.coords[-1]).distance(Point(line.coords[0])):
         out = LineString(list(out.coords)[::-1])
-    return out
+    return sliver_spurs(out, line, kerf)
+
+
+SLIVER_STEP = 0.05
+"""Spacing (mm) of the points at which a release's sliver is measured."""
+
+
+def sliver_width(release: LineString, parent: LineString, step: float = SLIVER_STEP):
+    """(width, point): the widest the sliver between a release and its parent gets, and where.
+
+    Measured both ways, from the release to the parent and from the parent to the release
+    (where the parent lies beside it, not past its ends): an offset path cannot follow a
+    sharp inside corner of its parent, and a mitred one leaves its own corners far out.
+    """
+    rel = np.asarray(shapely.segmentize(release, step).coords)
+    d = shapely.distance(shapely.points(rel), parent)
+    par = np.asarray(shapely.segmentize(parent, step).coords)
+    pts = shapely.points(par)
+    e = shapely.distance(pts, release)
+    if not is_ring(release):  # only beside the release: its ends stop where the parent goes on
+        at = shapely.line_locate_point(release, pts)
+        e = np.where((at > 1e-6) & (at < release.length - 1e-6), e, 0.0)
+    i, j = int(np.argmax(d)), int(np.argmax(e))
+    return (float(d[i]), tuple(rel[i])) if d[i] >= e[j] else (float(e[j]), tuple(par[j]))
+
+
+def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineString:
+    """``release`` dented toward each place of ``parent`` more than a kerf from it (its
+    nearest point moved to ``0.9`` kerf from the parent): the two kerfs then meet there and
+    the sliver between them evaporates everywhere (a sawtooth's sharp roots, a pawl's tip).
+    A dent, not a spur out and back: path order would take a doubled stretch for a doubled cut."""
+    rel = np.asarray(release.coords)
+    par = np.asarray(shapely.segmentize(parent, SLIVER_STEP).coords)
+    pts = shapely.points(par)
+    far = shapely.distance(pts, release) > kerf + 1e-6
+    ring = is_ring(release)
+    at = shapely.line_locate_point(release, pts)
+    if not ring:
+        far &= (at > 1e-6) & (at < release.length - 1e-6)
+    vertex_far = shapely.distance(shapely.points(rel), parent) > kerf + 1e-6
+    spurs: list[tuple[float, tuple, tuple]] = []  # (where along the release, from, tip)
+    for k in np.flatnonzero(far):
+        q, s = par[k], float(at[k])
+        v = np.asarray(release.interpolate(s).coords[0])
+        spurs.append((s, tuple(v), tuple(q + (v - q) * (0.9 * kerf / np.linalg.norm(v - q)))))
+    for k in np.flatnonzero(vertex_far):
+        v = rel[k]
+        q = np.asarray(shapely.ops.nearest_points(parent, Point(v))[0].coords[0])
+        s = float(release.project(Point(v)))
+        spurs.append((s, tuple(v), tuple(q + (v - q) * (0.9 * kerf / np.linalg.norm(v - q)))))
+    if not spurs:
+        return release
+    # one spur per place: the farthest parent point of each run of nearby ones
+    spurs.sort()
+    runs: list[list[tuple[float, tuple, tuple]]] = []
+    for spur in spurs:
+        if runs and spur[0] - runs[-1][-1][0] < kerf:
+            runs[-1].append(spur)
+        else:
+            runs.append([spur])
+    kept = [max(run, key=lambda sp: (math.dist(sp[1], sp[2]), -sp[0])) for run in runs]
+    coords = [tuple(c) for c in rel]
+    dist = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(rel, axis=0).T))])
+    for s, v, tip in sorted(kept, reverse=True):  # from the end, so earlier indices hold
+        k = int(np.searchsorted(dist, s - 1e-9))
+        if k < len(coords) and math.dist(coords[k], v) < 1e-9:  # a vertex: it moves in
+            coords[k] = tip
+            if ring and k in (0, len(coords) - 1):
+                coords[0] = coords[-1] = tip
+        else:
+            coords.insert(k, tip)
+    deduped = [coords[0]] + [c for a, c in zip(coords, coords[1:]) if math.dist(a, c) > 1e-9]
+    return LineString(deduped)
 
 
 def rotate_to(ring_line: LineString, start) -> LineString:

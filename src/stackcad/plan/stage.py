@@ -389,7 +389,7 @@ class StagePlanner:
             for side, u in (("left", key[3]), ("right", key[4])):
                 if u is None:
                     continue
-                rel = release_path(op, self.process.release_offset * (1 if side == "left" else -1))
+                rel = release_path(op, self.process.release_offset * (1 if side == "left" else -1), self.process.kerf)
                 if rel is not None:
                     releases.append(
                         self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release of op {op.id}")

@@ -148,7 +148,11 @@ class Machine:
             reach = self.process.release_offset + 2 * FUSION_WIDTH
             # round ends: the release melts around its tip too, where the parent turns
             # back to a junction (kerf-offset paths end in a short leg to their junction)
-            zone = line.buffer(reach, cap_style="round", join_style="mitre")
+            # (and round too: a mitre folds back on itself at a spur's tip, leaving a notch)
+            zone = shapely.union(
+                line.buffer(reach, cap_style="round", join_style="mitre"),
+                line.buffer(reach, cap_style="round", join_style="round"),
+            )
         else:  # no path given: the release runs along the whole parent
             zone = box(-1e9, -1e9, 1e9, 1e9)
         for fusion in self._sides.get((op.parent, op.side), ()):
