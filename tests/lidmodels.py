@@ -60,4 +60,19 @@ def rattle() -> Stack:
     return stack
 
 
-MODELS = {"boxlid": boxlid, "drawerbox": drawerbox, "slider": slider, "rattle": rattle}
+def perforated() -> Stack:
+    """A floor with 25 air holes under a two-sheet ring wall (air hockey's floor in small):
+    cut from sheet 0 up, every hole fuses the floor to the surplus over it and needs a
+    release; cut with sheet 0 alone, none does."""
+    stack = Stack(sheets=3, thickness=3.0, size=(80, 80), name="perforated")
+    outline = Pos(40, 40) * Rectangle(70, 70)
+    floor = outline
+    for i in range(5):
+        for j in range(5):
+            floor = floor - Pos(16 + 12 * i, 16 + 12 * j) * Circle(1.5)
+    stack.extrude(floor, sheets=0, name="floor")
+    stack.extrude(outline - Pos(40, 40) * Rectangle(62, 62), sheets=(1, 2), name="wall")
+    return stack
+
+
+MODELS = {"boxlid": boxlid, "drawerbox": drawerbox, "slider": slider, "rattle": rattle, "perforated": perforated}

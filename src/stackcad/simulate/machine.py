@@ -219,7 +219,33 @@ class Machine:
             lies = _side_of(_path(parent), _path(op).interpolate(0.5, normalized=True))
             if lies is not None and lies != op.side:
                 return f"it lies on the {lies} of {parent.kind} {parent.id} but says {op.side}"
+            width, at = _widest_gap(_path(op), _path(parent))
+            if width > self.process.kerf + SLIVER_TOL:
+                return (
+                    f"the sliver between it and {parent.kind} {parent.id} is {width:.2f} mm wide near "
+                    f"({at[0]:.1f}, {at[1]:.1f}), more than the {self.process.kerf:g} mm kerf: its middle is "
+                    f"out of both kerfs' reach and does not evaporate; run the release into that corner"
+                )
         return None
+
+
+SLIVER_TOL = 0.01
+"""mm a release's sliver may be wider than a kerf (the two kerfs then still meet in it)."""
+
+
+def _widest_gap(release: LineString, parent: LineString, step: float = 0.05):
+    """(width, point): the farthest a release gets from its parent, or the parent from the
+    release beside it (a sharp inside corner an offset cannot follow), sampled every ``step``."""
+    rel = np.asarray(shapely.segmentize(release, step).coords)
+    d = shapely.distance(shapely.points(rel), parent)
+    par = np.asarray(shapely.segmentize(parent, step).coords)
+    pts = shapely.points(par)
+    e = shapely.distance(pts, release)
+    if not release.is_closed:  # past the release's ends the parent goes on alone
+        at = shapely.line_locate_point(release, pts)
+        e = np.where((at > 1e-6) & (at < release.length - 1e-6), e, 0.0)
+    i, j = int(np.argmax(d)), int(np.argmax(e))
+    return (float(d[i]), tuple(rel[i])) if d[i] >= e[j] else (float(e[j]), tuple(par[j]))
 
 
 def _erase(severs: list[tuple[int, LineString]], zone: Polygon, caps: list[LineString]):

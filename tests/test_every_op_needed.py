@@ -1,0 +1,145 @@
+"""Every op needed, and the plans issue 25 asked for: a lid welded along its outline, releases
+whose slivers evaporate, and stage plans weighed against manual steps.
+
+The sweep deletes each op with the releases and heals that hang on it and simulates the
+rest (no recompile): a plan that still verifies wastes laser time. Here it runs over small
+models, the heals of the scissors among them; ``scripts/every_op_needed.py`` runs it over
+every example, master example and these models.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import runpy
+import sys
+from functools import cache
+from pathlib import Path
+
+import pytest
+from shapely.geometry import LineString
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import lidmodels  # noqa: E402
+from every_op_needed import deletions, surviving  # noqa: E402
+
+from stackcad.masters.examples import EXAMPLES as MASTERS  # noqa: E402
+from stackcad.simulate import simulate  # noqa: E402
+
+
+@cache
+def compiled(name: str):
+    """Each model compiled once per session."""
+    if name == "scissors":
+        return runpy.run_path(str(ROOT / "examples" / "scissors.py"), run_name="__stackcad__")["stack"].compile()
+    if name in MASTERS:
+        return MASTERS[name]()[0].compile()
+    return lidmodels.MODELS[name]().compile()
+
+
+SWEPT = ["boxlid", "rattle", "scissors"]
+
+
+@pytest.mark.parametrize("name", SWEPT)
+def test_no_op_can_be_deleted(name):
+    job = compiled(name)
+    assert job.verify().ok
+    assert surviving(job) == [], f"{name}: the job still verifies without these"
+
+
+def test_the_sweep_keeps_every_heal():
+    """The subset swept holds heals: deleting one is a case the sweep decides."""
+    heals = [op for name in SWEPT for op in compiled(name).ops if op.kind == "heal"]
+    assert heals
+
+
+def test_a_deletion_takes_its_children_and_a_needless_op_is_found():
+    job = compiled("boxlid")
+    weld = next(op for op in job.ops if op.kind == "weld")
+    copy = dataclasses.replace(weld, id=99)
+    doubled = dataclasses.replace(job, ops=job.ops + [copy])
+    assert "weld 99" in surviving(doubled)
+    release = dataclasses.replace(weld, id=100, kind="release", parent=99, side="left", sheet=2)
+    gone = {op.id: {o.id for o in ops} for op, ops in deletions(doubled.ops + [release])}
+    assert 99 not in gone[99] and 100 not in gone[99]  # the release goes with its parent
+    assert 99 in gone[100]
+
+
+def test_boxlid_welds_its_lid_along_the_outline():
+    """The lid's outline lies over the wall cut in stage 1: it is the weld, no ring, no heal."""
+    job = compiled("boxlid")
+    assert [st.sheets for st in job.stages] == [[0, 1], [0, 1, 2]]
+    kinds = sorted((op.kind, op.sheet, op.stage) for op in job.ops)
+    assert kinds == [("cut", 0, 0), ("cut", 1, 0), ("weld", 2, 1)]
+    (weld,) = [op for op in job.ops if op.kind == "weld"]
+    assert "inside the body" not in weld.note
+    # the weld runs along the lid's 60 x 40 outline, half a kerf out
+    assert weld.line.length == pytest.approx(2 * (60 + 40) + 0.2 * 3.1416, abs=0.2)
+    assert job.estimate() == pytest.approx(27.9, abs=0.5)  # 46.3 s with the ring and its heal
+
+
+def test_lids_of_the_slider_and_rattle_are_outline_welds_without_heals():
+    for name in ("slider", "rattle"):
+        job = compiled(name)
+        assert not [op for op in job.ops if op.kind == "heal"], name
+        assert not [op for op in job.ops if "inside the body" in op.note], name
+        assert not job.verify().warnings, name  # no 0.2 mm trims of rails or walls
+
+
+def test_offset_paths_meet_at_a_change_of_setting():
+    """No kerf-offset path runs back to the design line where the next one goes on: the
+    slider's base corners are mitred, both paths ending on the same point."""
+    job = compiled("slider")
+    cuts = [op for op in job.ops if op.kind == "cut" and op.stage == 0 and not op.closed]
+    ends = [p for op in cuts for p in (op.points[0], op.points[-1])]
+    assert (90.1, 7.9) in ends and (90.0, 8.0) not in ends
+
+
+def _sliver_specks(release: LineString, parent: LineString, kerf: float) -> float:
+    """The widest stretch of sliver that neither kerf clears, measured apart from the planner
+    and the simulator: along the shortest line from each release point to the parent and from
+    each parent point beside the release to it, how much lies over half a kerf from both."""
+    import numpy as np
+    import shapely
+
+    def across(a: LineString, b: LineString) -> float:
+        pts = shapely.points(np.asarray(shapely.get_coordinates(shapely.segmentize(a, 0.1))))
+        lines = shapely.shortest_line(pts, b)
+        t = np.linspace(0.0, 1.0, 21)
+        worst = 0.0
+        for line in lines:
+            samples = shapely.line_interpolate_point(line, t, normalized=True)
+            out = (shapely.distance(samples, release) > kerf / 2) & (shapely.distance(samples, parent) > kerf / 2)
+            worst = max(worst, out.sum() * line.length / 20)
+        return worst
+
+    beside = shapely.intersection(parent, release.buffer(2 * kerf))
+    return max(across(release, parent), across(beside, release) if not beside.is_empty else 0.0)
+
+
+def test_the_ratchets_release_slivers_all_evaporate():
+    job = compiled("ratchet_and_pawl")
+    by_id = {op.id: op for op in job.ops}
+    releases = [op for op in job.ops if op.kind == "release"]
+    assert releases
+    for release in releases:
+        parent = by_id[release.parent]
+        assert _sliver_specks(release.line, parent.line, job.process.kerf) < 0.02, release.id
+    assert job.verify().ok
+
+
+def test_the_simulator_refuses_a_release_whose_sliver_does_not_evaporate():
+    """A mitred release leaves the pawl's inside corners more than a kerf away."""
+    job = compiled("ratchet_and_pawl")
+    by_id = {op.id: op for op in job.ops}
+    refused = []
+    for release in [op for op in job.ops if op.kind == "release" and not by_id[op.parent].closed]:
+        parent = by_id[release.parent]
+        d = job.process.release_offset * (1 if release.side == "left" else -1)
+        mitred = parent.line.offset_curve(d, join_style="mitre", mitre_limit=4.0)
+        ops = [dataclasses.replace(o, points=[tuple(c) for c in mitred.coords]) if o is release else o for o in job.ops]
+        out = simulate(job.sheet_maps, ops, job.stages, job.process)
+        if any("does not evaporate" in p.message and f"release {release.id}" in p.message for p in out.errors):
+            refused.append(release.id)
+    assert refused
