@@ -143,3 +143,69 @@ def test_the_simulator_refuses_a_release_whose_sliver_does_not_evaporate():
         if any("does not evaporate" in p.message and f"release {release.id}" in p.message for p in out.errors):
             refused.append(release.id)
     assert refused
+
+
+class _Timed:
+    """A stand-in Job for the stage weighing: its stages, ops and time, nothing else."""
+
+    def __init__(self, groups, seconds, releases=10):
+        from types import SimpleNamespace
+
+        from stackcad.process.ops import Op
+
+        top, self.stages = -1, []
+        for g in groups:
+            top += len(g)
+            self.stages.append(SimpleNamespace(top=top))
+        self.sheet_maps = [None] * (top + 1)
+        line = [(0.0, 0.0), (10.0, 0.0)]
+        self.ops = [Op(0, 0, "cut", 0, line)] + [
+            Op(1 + i, 0, "release", 1, line, side="left", parent=0) for i in range(releases)
+        ]
+        self.extras = {}
+        self.seconds = seconds
+
+    def timing(self):
+        from types import SimpleNamespace
+
+        return SimpleNamespace(all_seconds=self.seconds, total=SimpleNamespace(seconds=self.seconds), manual_steps=0)
+
+
+def _stub(monkeypatch, times: dict):
+    import stackcad.job.compile as compile_module
+
+    def compiled(context, stages, options):
+        key = "auto" if stages == "auto" else repr(stages)
+        groups, seconds = times[key]
+        return _Timed(groups, seconds)
+
+    monkeypatch.setattr(compile_module, "_compiled", compiled)
+    return compile_module
+
+
+def test_auto_takes_a_break_that_saves_over_15_percent(monkeypatch):
+    cm = _stub(monkeypatch, {"auto": ([[0, 1, 2]], 392.6), "[[0], [1, 2]]": ([[0], [1, 2]], 239.1),
+                             "[[0, 1], [2]]": ([[0, 1], [2]], 380.0)})
+    job = cm._weighed((None, [None] * 3), {})
+    assert [s.top for s in job.stages] == [0, 2]
+    options = job.extras["stage_options"]
+    assert [o["stages"] for o in options][0] == [[0, 1, 2]] and [o["chosen"] for o in options][:2] == [False, True]
+
+
+def test_auto_keeps_the_fewest_stages_when_a_break_saves_less(monkeypatch):
+    cm = _stub(monkeypatch, {"auto": ([[0, 1, 2]], 100.0), "[[0], [1, 2]]": ([[0], [1, 2]], 90.0)})
+    job = cm._weighed((None, [None] * 3), {})
+    assert [s.top for s in job.stages] == [2]
+    assert [(o["stages"], o["chosen"]) for o in job.extras["stage_options"]] == [
+        ([[0, 1, 2]], True), ([[0], [1, 2]], False)]
+
+
+def test_fastest_also_moves_a_break(monkeypatch):
+    """The rattle: [[0, 1, 2], [3]] found first, [[0, 1], [2, 3]] quicker (a two-sheet lid at once)."""
+    times = {"auto": ([[0, 1, 2], [3]], 79.1), "[[0], [1, 2, 3]]": ([[0], [1, 2, 3]], 90.0),
+             "[[0, 1], [2, 3]]": ([[0, 1], [2, 3]], 74.7)}
+    for groups in ([[0], [1, 2], [3]], [[0], [1], [2, 3]], [[0, 1], [2], [3]]):
+        times[repr(groups)] = (groups, 200.0)
+    cm = _stub(monkeypatch, times)
+    job = cm._fastest((None, [None] * 4), {})
+    assert [s.top for s in job.stages] == [1, 3]

@@ -99,12 +99,23 @@ def test_pyramids_need_no_heals(compiled, name):
     # the paper's first class of objects: every sheet stands on the one below
     c = compiled(name)
     assert c.kinds().get("heal", 0) == 0
-    assert len(c.job.stages) == 1
 
 
-@pytest.mark.parametrize("name", ["scissors", "pinball", "robot", "campus", "air_hockey"])
+@pytest.mark.parametrize("name", ["scissors"])
 def test_one_stage(compiled, name):
     assert len(compiled(name).job.stages) == 1
+
+
+@pytest.mark.parametrize("name", ["pinball", "robot", "campus", "air_hockey"])
+def test_a_break_that_saves_over_15_percent_is_taken(compiled, name):
+    """One stage would do, but cutting the lowest sheets first spares releases: the break
+    saves more than 15 % of the job's time, so "auto" takes it and lists both plans."""
+    job = compiled(name).job
+    assert len(job.stages) == 2
+    options = job.extras["stage_options"]
+    fewest = next(o for o in options if len(o["stages"]) == 1)
+    (chosen,) = [o for o in options if o["chosen"]]
+    assert len(chosen["stages"]) == 2 and chosen["total_seconds"] < 0.85 * fewest["total_seconds"]
 
 
 def test_horse_needs_two_stages_for_the_surplus_between_its_gears(compiled):
