@@ -130,18 +130,23 @@ def test_the_ratchets_release_slivers_all_evaporate():
 
 
 def test_the_simulator_refuses_a_release_whose_sliver_does_not_evaporate():
-    """A mitred release leaves the pawl's inside corners more than a kerf away."""
+    """The pawl's release offset as a plain ring cannot follow the pawl's sharp inside
+    corners (more than 1.5 kerfs from them); the planner dents it in."""
+    from stackcad.plan.paths import offset_path
+
     job = compiled("ratchet_and_pawl")
     by_id = {op.id: op for op in job.ops}
     refused = []
-    for release in [op for op in job.ops if op.kind == "release" and not by_id[op.parent].closed]:
+    for release in [op for op in job.ops if op.kind == "release" and by_id[op.parent].closed]:
         parent = by_id[release.parent]
         d = job.process.release_offset * (1 if release.side == "left" else -1)
-        mitred = parent.line.offset_curve(d, join_style="mitre", mitre_limit=4.0)
-        ops = [dataclasses.replace(o, points=[tuple(c) for c in mitred.coords]) if o is release else o for o in job.ops]
+        plain = offset_path(parent.line, d, set())
+        ops = [dataclasses.replace(o, points=[tuple(c) for c in plain.coords][:-1]) if o is release else o
+               for o in job.ops]
         out = simulate(job.sheet_maps, ops, job.stages, job.process)
         if any("does not evaporate" in p.message and f"release {release.id}" in p.message for p in out.errors):
             refused.append(release.id)
+            assert _sliver_specks(plain, parent.line, job.process.kerf) > 0.05
     assert refused
 
 

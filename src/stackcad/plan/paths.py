@@ -156,25 +156,6 @@ SLIVER_STEP = 0.05
 """Spacing (mm) of the points at which a release's sliver is measured."""
 
 
-def sliver_width(release: LineString, parent: LineString, step: float = SLIVER_STEP):
-    """(width, point): the widest the sliver between a release and its parent gets, and where.
-
-    Measured both ways, from the release to the parent and from the parent to the release
-    (where the parent lies beside it, not past its ends): an offset path cannot follow a
-    sharp inside corner of its parent, and a mitred one leaves its own corners far out.
-    """
-    rel = np.asarray(shapely.segmentize(release, step).coords)
-    d = shapely.distance(shapely.points(rel), parent)
-    par = np.asarray(shapely.segmentize(parent, step).coords)
-    pts = shapely.points(par)
-    e = shapely.distance(pts, release)
-    if not is_ring(release):  # only beside the release: its ends stop where the parent goes on
-        at = shapely.line_locate_point(release, pts)
-        e = np.where((at > 1e-6) & (at < release.length - 1e-6), e, 0.0)
-    i, j = int(np.argmax(d)), int(np.argmax(e))
-    return (float(d[i]), tuple(rel[i])) if d[i] >= e[j] else (float(e[j]), tuple(par[j]))
-
-
 def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineString:
     """``release`` dented toward each place of ``parent`` more than a kerf from it (its
     nearest point moved to ``0.9`` kerf from the parent): the two kerfs then meet there and
@@ -183,7 +164,8 @@ def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineSt
     rel = np.asarray(release.coords)
     par = np.asarray(shapely.segmentize(parent, SLIVER_STEP).coords)
     pts = shapely.points(par)
-    far = shapely.distance(pts, release) > kerf + 1e-6
+    gap = shapely.distance(pts, release)
+    far = (gap > kerf + 1e-6) & (gap < 4 * kerf)  # farther: another part of the parent
     ring = is_ring(release)
     at = shapely.line_locate_point(release, pts)
     if not ring:

@@ -219,31 +219,38 @@ class Machine:
             lies = _side_of(_path(parent), _path(op).interpolate(0.5, normalized=True))
             if lies is not None and lies != op.side:
                 return f"it lies on the {lies} of {parent.kind} {parent.id} but says {op.side}"
-            width, at = _widest_gap(_path(op), _path(parent))
-            if width > self.process.kerf + SLIVER_TOL:
+            width, at = _widest_gap(_path(op), _path(parent), 4 * self.process.kerf)
+            if width > SLIVER_MAX * self.process.kerf:
                 return (
                     f"the sliver between it and {parent.kind} {parent.id} is {width:.2f} mm wide near "
-                    f"({at[0]:.1f}, {at[1]:.1f}), more than the {self.process.kerf:g} mm kerf: its middle is "
-                    f"out of both kerfs' reach and does not evaporate; run the release into that corner"
+                    f"({at[0]:.1f}, {at[1]:.1f}), more than {SLIVER_MAX:g} kerfs: its middle is out of both "
+                    f"kerfs' reach and does not evaporate; run the release into that corner"
                 )
         return None
 
 
-SLIVER_TOL = 0.01
-"""mm a release's sliver may be wider than a kerf (the two kerfs then still meet in it)."""
+SLIVER_MAX = 1.5
+"""Widest a release's sliver may get, in kerfs, and still evaporate. Up to one kerf the two
+kerfs meet everywhere in it; a right angle's mitre leaves the corner's diagonal 1.41 kerfs
+long, a speck well under half a kerf between the kerfs, taken to melt with them (an
+assumption: no calibration measures it). A sharp inside corner (a pawl's tip, a sawtooth's
+root) an offset cannot follow leaves more."""
 
 
-def _widest_gap(release: LineString, parent: LineString, step: float = 0.05):
+def _widest_gap(release: LineString, parent: LineString, reach: float, step: float = 0.05):
     """(width, point): the farthest a release gets from its parent, or the parent from the
-    release beside it (a sharp inside corner an offset cannot follow), sampled every ``step``."""
+    release beside it, within ``reach`` (a sharp inside corner an offset cannot follow),
+    sampled every ``step``."""
     rel = np.asarray(shapely.segmentize(release, step).coords)
     d = shapely.distance(shapely.points(rel), parent)
     par = np.asarray(shapely.segmentize(parent, step).coords)
     pts = shapely.points(par)
     e = shapely.distance(pts, release)
+    beside = e < reach  # farther, the parent is elsewhere (a partial release, its far side)
     if not release.is_closed:  # past the release's ends the parent goes on alone
         at = shapely.line_locate_point(release, pts)
-        e = np.where((at > 1e-6) & (at < release.length - 1e-6), e, 0.0)
+        beside &= (at > 1e-6) & (at < release.length - 1e-6)
+    e = np.where(beside, e, 0.0)
     i, j = int(np.argmax(d)), int(np.argmax(e))
     return (float(d[i]), tuple(rel[i])) if d[i] >= e[j] else (float(e[j]), tuple(par[j]))
 
