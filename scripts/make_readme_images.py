@@ -45,13 +45,26 @@ proportions rather than minutes on your cutter; the report adds an allowance per
 the speed model asks (within 2 %), which on the ULS's coarse speed steps means lower power at
 a slower step. The paper's times are for its own designs, whose sizes it does not give.
 
-The campus and the air hockey table are the paper's pyramids: no heals. The robot's arms
-and the pinball's flippers turn on the paper's axle with cover, whose cut through the
-cover is healed from the side where the cover is intact (inside the axle circle: the release
-outside it evaporates the other side). The horse needs two stages, as in the paper: its body
+The campus and the air hockey table are the paper's pyramids: no heals. The scissors'
+blade, the robot's arms and the pinball's flippers turn on the paper's axle with cover: the
+circle is cut (the kerf is the running clearance, nothing trims the bore), a spiral inside
+it welds the axle down, and the circle's cut through the cover is healed from the side
+where the cover is intact (inside the circle: the release outside it evaporates the other
+side). The scissors' top blade shares the bottom blade's outline, so the release that frees
+it trims it by 0.2 mm; verify says so, and `stack.compile(stages=[[0], [1, 2]])` (the bottom
+blade cut alone first) makes it at size, for one more operator step. The horse needs two stages, as in the paper: its body
 covers the surplus between the gears, which is the only piece taken out before the top sheet
 goes on (the frame stays in place). Every op of every example is needed: deleting any op, or
-flipping the side of a release or heal, fails verify (`tests/test_mutations.py`)."""
+flipping the side of a release or heal, fails verify (`tests/test_mutations.py`;
+`scripts/every_op_needed.py` deletes each op with its releases and heals over every example,
+master example and the tests' models, `tests/test_every_op_needed.py` over a few small ones).
+A lid laid in a later stage is welded along its own outline where it lies over walls cut
+before (no inset ring and no heal), and every release's sliver is at most a kerf wide, dented
+into the sharp inside corners an offset cannot follow, so that it evaporates; verify refuses a
+release whose sliver is wider. The pinball, the campus, the robot and the air hockey table
+cut their lowest sheet in a stage of its own: one stage would do, but the break spares most
+releases and saves more than 15 % of the job's time for one more operator step (`"auto"`
+weighs it; the report lists both plans)."""
 
 
 def build(name: str):
