@@ -40,7 +40,8 @@ def drawer_box(strength=None) -> Stack:
     stack.extrude(Pos(50, 40) * Rectangle(80, 60), sheets=0, name="bottom")
     stack.extrude(Pos(50, 40) * (Rectangle(80, 60) - Rectangle(60, 40)), sheets=(1, 2), name="walls")
     stack.loosen(stack.extrude(Pos(50, 40) * Rectangle(50, 30), sheets=1, name="drawer"))
-    stack.extrude(Pos(50, 40) * Rectangle(80, 60), sheets=3, name="lid")
+    # overhanging the walls, so only an inset ring (or its dashes) inside the overlap welds it
+    stack.extrude(Pos(50, 40) * Rectangle(90, 70), sheets=3, name="lid")
     if strength is not None:
         stack.weld("walls", "lid", strength=strength)
     return stack

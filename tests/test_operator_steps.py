@@ -44,7 +44,9 @@ def drawer_box() -> Stack:
     stack.extrude(Pos(50, 40) * (Rectangle(80, 60) - Rectangle(60, 40)), sheets=(1, 2), name="walls")
     drawer = stack.extrude(Pos(50, 40) * Rectangle(50, 30), sheets=1, name="drawer")
     stack.loosen(drawer)
-    stack.extrude(Pos(50, 40) * Rectangle(80, 60), sheets=3, name="lid")
+    # the lid overhangs the walls: its outline lies over nothing to weld to, so an inset
+    # ring welds it and is healed (a lid flush with the walls is welded along its outline)
+    stack.extrude(Pos(50, 40) * Rectangle(90, 70), sheets=3, name="lid")
     return stack
 
 
