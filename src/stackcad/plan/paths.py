@@ -110,8 +110,7 @@ def join_offsets(paths: list[LineString], laid: list[LineString], shifts: list[f
         meet = _crossing(a[-3], a[-2], b[1], b[2])
         if meet is None or math.dist(meet, key) > 4 * abs(shifts[i]):
             continue
-        out[i] = _trimmed(a[:-1], meet, at_end=True)
-        out[j] = _trimmed(b[1:], meet, at_end=False)
+        out[i], out[j] = a[:-2] + [meet], [meet] + b[2:]  # the offset ends move to the crossing
     return [LineString(c) for c in out]
 
 
@@ -123,16 +122,6 @@ def _crossing(p0, p1, q0, q1):
         return ((x2 + x3) / 2, (y2 + y3) / 2) if math.dist(p1, q0) < 1e-3 else None
     t = ((x1 - x3) * (y3 - y4) - (y1 - y3) * (x3 - x4)) / den
     return (x1 + t * (x2 - x1), y1 + t * (y2 - y1))
-
-
-def _trimmed(coords: list, meet, at_end: bool) -> list:
-    """``coords`` ending (or starting) at ``meet``: the last (first) vertex moved there."""
-    coords = list(coords)
-    if at_end:
-        coords[-1] = meet
-    else:
-        coords[0] = meet
-    return coords
 
 
 def release_path(op: Op, d: float, kerf: float) -> LineString | None:
