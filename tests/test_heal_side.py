@@ -23,7 +23,10 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def _job(name: str) -> Job:
-    return runpy.run_path(str(EXAMPLES / f"{name}.py"))["stack"].compile()
+    """The example in its fewest stages: "auto" cuts the pinball's and the robot's lower
+    sheets first (it saves time), and then their covers, laid on later, have no cut to heal."""
+    stack = runpy.run_path(str(EXAMPLES / f"{name}.py"))["stack"]
+    return stack.compile() if name == "horse" else stack.compile(stages=[list(range(len(stack.sheets)))])
 
 
 @pytest.fixture(scope="module")
