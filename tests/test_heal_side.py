@@ -23,7 +23,12 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def _job(name: str, material) -> Job:
-    return runpy.run_path(str(EXAMPLES / f"{name}.py"))["stack"].compile(material=material)
+    """The example in its fewest stages (the horse as planned) with ``material``: "auto" would
+    cut the lower sheets first where that saves time, and then the covers have no cut to heal."""
+    stack = runpy.run_path(str(EXAMPLES / f"{name}.py"))["stack"]
+    if name == "horse":
+        return stack.compile(material=material)
+    return stack.compile(material=material, stages=[list(range(len(stack.sheets)))])
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,9 @@ from __future__ import annotations
 import math
 from typing import Iterable
 
+import numpy as np
 import shapely
+import shapely.ops
 import shapely.prepared
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import linemerge, polylabel, substring
@@ -79,19 +81,118 @@ def offset_path(path: LineString, d: float, nodes: set) -> LineString:
     return LineString([tuple(start)] + coords + [tuple(end)])
 
 
-def release_path(op: Op, d: float) -> LineString | None:
-    """A release path: the parent's laid path moved ``d`` to its left."""
+def join_offsets(paths: list[LineString], laid: list[LineString], shifts: list[float], nodes: set) -> list[LineString]:
+    """``laid`` (the kerf offsets of ``paths``) with no leg back to the design line where
+    one path hands on to the next at a change of setting (two path ends meet there, not a
+    junction), both moved the same way: they meet where their offsets cross (a mitre at a
+    corner, the shared point on a straight run).
+
+    A leg back to the design point would leave the design's corner between two zero-width
+    severs, a speck that the kerf really clears, in the surplus: a later stage's weld
+    rounding the corner then reads as fusing it.
+    """
+    ends: dict[tuple, list[tuple[int, int]]] = {}
+    for i, path in enumerate(paths):
+        if is_ring(path):
+            continue
+        for which in (0, -1):
+            ends.setdefault(node_key(path.coords[which]), []).append((i, which))
+    out = [list(line.coords) for line in laid]
+    for key, found in sorted(ends.items()):
+        if key in nodes or len(found) != 2:
+            continue
+        (i, wi), (j, wj) = sorted(found, key=lambda e: e[1])  # i ends there, j starts
+        if wi != -1 or wj != 0 or not shifts[i] or abs(shifts[i] - shifts[j]) > 1e-9:
+            continue
+        a, b = out[i], out[j]
+        if len(a) < 3 or len(b) < 3 or node_key(a[-1]) != key or node_key(b[0]) != key:
+            continue
+        meet = _crossing(a[-3], a[-2], b[1], b[2])
+        if meet is None or math.dist(meet, key) > 4 * abs(shifts[i]):
+            continue
+        out[i], out[j] = a[:-2] + [meet], [meet] + b[2:]  # the offset ends move to the crossing
+    return [LineString(c) for c in out]
+
+
+def _crossing(p0, p1, q0, q1):
+    """Where the line through ``p0 p1`` meets the line through ``q0 q1`` (their middle if parallel)."""
+    (x1, y1), (x2, y2), (x3, y3), (x4, y4) = p0, p1, q0, q1
+    den = (x1 - x2) * (y3 - y4) - (y1 - y2) * (x3 - x4)
+    if abs(den) < 1e-12 * max(1.0, math.dist(p0, p1) * math.dist(q0, q1)):
+        return ((x2 + x3) / 2, (y2 + y3) / 2) if math.dist(p1, q0) < 1e-3 else None
+    t = ((x1 - x3) * (y3 - y4) - (y1 - y3) * (x3 - x4)) / den
+    return (x1 + t * (x2 - x1), y1 + t * (y2 - y1))
+
+
+def release_path(op: Op, d: float, kerf: float) -> LineString | None:
+    """A release path: the parent's laid path moved ``d`` to its left, round at the corners
+    it goes outside of, with a spur into every corner of the parent it cannot follow (see
+    ``sliver_spurs``), so that no point of the sliver is more than a kerf from both."""
     line = LineString(list(op.points) + ([op.points[0]] if op.closed else []))
     if op.closed:
-        return offset_path(line, d, set())
-    moved = line.offset_curve(d, join_style="mitre", mitre_limit=4.0)
+        return sliver_spurs(offset_path(line, d, set()), line, kerf)
+    moved = line.offset_curve(d, join_style="round", quad_segs=4)
     parts = [p for p in getattr(moved, "geoms", [moved]) if not p.is_empty]
     if not parts:
         return None
     out = max(parts, key=lambda p: p.length)
     if Point(out.coords[0]).distance(Point(line.coords[0])) > Point(out.coords[-1]).distance(Point(line.coords[0])):
         out = LineString(list(out.coords)[::-1])
-    return out
+    return sliver_spurs(out, line, kerf)
+
+
+SLIVER_STEP = 0.05
+"""Spacing (mm) of the points at which a release's sliver is measured."""
+
+
+def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineString:
+    """``release`` dented toward each place of ``parent`` more than a kerf from it (its
+    nearest point moved to ``0.9`` kerf from the parent): the two kerfs then meet there and
+    the sliver between them evaporates everywhere (a sawtooth's sharp roots, a pawl's tip).
+    A dent, not a spur out and back: path order would take a doubled stretch for a doubled cut."""
+    rel = np.asarray(release.coords)
+    par = np.asarray(shapely.segmentize(parent, SLIVER_STEP).coords)
+    pts = shapely.points(par)
+    gap = shapely.distance(pts, release)
+    far = (gap > kerf + 1e-6) & (gap < 4 * kerf)  # farther: another part of the parent
+    ring = is_ring(release)
+    at = shapely.line_locate_point(release, pts)
+    if not ring:
+        far &= (at > 1e-6) & (at < release.length - 1e-6)
+    vertex_far = shapely.distance(shapely.points(rel), parent) > kerf + 1e-6
+    spurs: list[tuple[float, tuple, tuple]] = []  # (where along the release, from, tip)
+    for k in np.flatnonzero(far):
+        q, s = par[k], float(at[k])
+        v = np.asarray(release.interpolate(s).coords[0])
+        spurs.append((s, tuple(v), tuple(q + (v - q) * (0.9 * kerf / np.linalg.norm(v - q)))))
+    for k in np.flatnonzero(vertex_far):
+        v = rel[k]
+        q = np.asarray(shapely.ops.nearest_points(parent, Point(v))[0].coords[0])
+        s = float(release.project(Point(v)))
+        spurs.append((s, tuple(v), tuple(q + (v - q) * (0.9 * kerf / np.linalg.norm(v - q)))))
+    if not spurs:
+        return release
+    # one spur per place: the farthest parent point of each run of nearby ones
+    spurs.sort()
+    runs: list[list[tuple[float, tuple, tuple]]] = []
+    for spur in spurs:
+        if runs and spur[0] - runs[-1][-1][0] < kerf:
+            runs[-1].append(spur)
+        else:
+            runs.append([spur])
+    kept = [max(run, key=lambda sp: (math.dist(sp[1], sp[2]), -sp[0])) for run in runs]
+    coords = [tuple(c) for c in rel]
+    dist = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(rel, axis=0).T))])
+    for s, v, tip in sorted(kept, reverse=True):  # from the end, so earlier indices hold
+        k = int(np.searchsorted(dist, s - 1e-9))
+        if k < len(coords) and math.dist(coords[k], v) < 1e-9:  # a vertex: it moves in
+            coords[k] = tip
+            if ring and k in (0, len(coords) - 1):
+                coords[0] = coords[-1] = tip
+        else:
+            coords.insert(k, tip)
+    deduped = [coords[0]] + [c for a, c in zip(coords, coords[1:]) if math.dist(a, c) > 1e-9]
+    return LineString(deduped)
 
 
 def rotate_to(ring_line: LineString, start) -> LineString:

@@ -30,6 +30,7 @@ from .paths import (
     enclosed_area,
     interval,
     is_ring,
+    join_offsets,
     merge_intervals,
     merge_paths,
     offset_path,
@@ -359,9 +360,13 @@ class StagePlanner:
         half = self.process.kerf / 2
         trees: dict[tuple, STRtree] = {}
         parents, laid_paths, releases, hints, heal_pieces = [], [], [], [], []
-        for key, path in paths:
+        laids = join_offsets(
+            [path for _, path in paths],
+            [offset_path(path, key[2] * half, nodes) if key[2] else path for key, path in paths],
+            [key[2] * half for key, _ in paths], nodes,
+        )
+        for (key, path), laid in zip(paths, laids):
             kind, k, sign, ul, ur, interior = key
-            laid = offset_path(path, sign * half, nodes) if sign else path
             op = self._op(kind, k, laid, note=parent_note(kind, k) + (f" ({interior} inside the body)" if interior else ""))
             # only the paper's axle spiral cuts its body on purpose (docs/process.md); an interior
             # ring's cut is healed in the top sheet, and below it is a crack: a stage break owed
@@ -392,7 +397,7 @@ class StagePlanner:
             for side, u in (("left", key[3]), ("right", key[4])):
                 if u is None:
                     continue
-                rel = release_path(op, self.process.release_offset * (1 if side == "left" else -1))
+                rel = release_path(op, self.process.release_offset * (1 if side == "left" else -1), self.process.kerf)
                 if rel is not None:
                     releases.append(
                         self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release of op {op.id}")
