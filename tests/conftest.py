@@ -50,6 +50,19 @@ def master_example(name: str) -> Built:
     return Built(stack, stack.compile(), placed)
 
 
+@pytest.fixture(scope="session")
+def wide_heals(tmp_path_factory) -> Path:
+    """acrylic-3mm as a heal calibration could find it: heals bridge a release's doubled gap
+    (0.4 mm) and pass over loose parts below. The plans of the process where those hold."""
+    shipped = ROOT / "src" / "stackcad" / "machine" / "profiles" / "materials" / "acrylic-3mm.toml"
+    text = shipped.read_text().replace(
+        "[heal]\n", '[heal]\nmax_gap = 0.4\nkeepout_below = 0.000001\ncalibrated = ["max_gap", "keepout_below"]\n', 1
+    )
+    path = tmp_path_factory.mktemp("profiles") / "wide-heals.toml"
+    path.write_text(text)
+    return path
+
+
 @pytest.fixture
 def scissors_ns() -> dict:
     """The namespace of examples/scissors.py, freshly run (tests may change the stack)."""

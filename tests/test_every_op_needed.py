@@ -129,12 +129,14 @@ def test_the_ratchets_release_slivers_all_evaporate():
     assert job.verify().ok
 
 
-def test_the_simulator_refuses_a_release_whose_sliver_does_not_evaporate():
+def test_the_simulator_refuses_a_release_whose_sliver_does_not_evaporate(wide_heals):
     """The pawl's release offset as a plain ring cannot follow the pawl's sharp inside
-    corners (more than 1.5 kerfs from them); the planner dents it in."""
+    corners (more than 1.5 kerfs from them); the planner dents it in. (With the shipped
+    profile the pawl's sheet is laid on after its cut and needs no such release: the plan
+    where heals may bridge a release's gap has them.)"""
     from stackcad.plan.paths import offset_path
 
-    job = compiled("ratchet_and_pawl")
+    job = MASTERS["ratchet_and_pawl"]()[0].compile(material=wide_heals)
     by_id = {op.id: op for op in job.ops}
     refused = []
     for release in [op for op in job.ops if op.kind == "release" and by_id[op.parent].closed]:

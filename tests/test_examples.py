@@ -107,10 +107,11 @@ def test_axle_covers_go_on_after_the_axles_cut(compiled, name):
     assert not [op for op in c.job.ops if op.declared_severs and "spiral" not in op.note]
 
 
-@pytest.mark.parametrize("name", ["pinball", "robot", "campus", "air_hockey"])
+@pytest.mark.parametrize("name", ["campus", "air_hockey"])
 def test_a_break_that_saves_over_15_percent_is_taken(compiled, name):
     """One stage would do, but cutting the lowest sheets first spares releases: the break
-    saves more than 15 % of the job's time, so "auto" takes it and lists both plans."""
+    saves more than 15 % of the job's time, so "auto" takes it and lists both plans. (The
+    pinball's and robot's break is the covers', test_axle_covers_go_on_after_the_axles_cut.)"""
     job = compiled(name).job
     assert len(job.stages) == 2
     options = job.extras["stage_options"]

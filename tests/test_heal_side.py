@@ -32,15 +32,10 @@ def _job(name: str, material) -> Job:
 
 
 @pytest.fixture(scope="module")
-def jobs(tmp_path_factory) -> dict[str, Job]:
+def jobs(wide_heals) -> dict[str, Job]:
     """The examples planned with a profile whose heal calibration allows a heal across a
     release's doubled gap and over a loose part below: the plans where the side matters."""
-    shipped = Path(__file__).resolve().parents[1] / "src/stackcad/machine/profiles/materials/acrylic-3mm.toml"
-    text = shipped.read_text().replace(
-        "[heal]\n", '[heal]\nmax_gap = 0.4\nkeepout_below = 0.000001\ncalibrated = ["max_gap", "keepout_below"]\n', 1
-    )
-    wide = tmp_path_factory.mktemp("profiles") / "wide-heals.toml"
-    wide.write_text(text)
+    wide = wide_heals
     return {name: _job(name, wide) for name in ("scissors", "pinball", "robot", "horse")}
 
 

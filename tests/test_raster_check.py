@@ -174,9 +174,11 @@ def check(rects, labels, ops: Ops):
     top = len(rects) - 1
     maps = design(rects, labels)
     outcome = simulate(maps, ops.ops, one_stage(len(rects)))
-    # random heals may land on the side a release evaporated: refused, they close nothing
+    # random heals may land on the side a release evaporated (they close nothing), bridge a
+    # gap wider than heal_max_gap or heat a loose part below: refused, and left out of both
     refused = [p for p in outcome.problems if p.kind == "invalid op"]
-    assert all("sliver" in p.message and p.message.startswith("heal ") for p in refused), outcome.summary()
+    why = ("sliver", "heal_max_gap", "heal_keepout_below")
+    assert all(p.message.startswith("heal ") and any(w in p.message for w in why) for p in refused), outcome.summary()
     dropped = {int(p.message.split()[1]) for p in refused}
     kept = [op for op in ops.ops if op.id not in dropped]
     vector, raster = vector_partition(maps, outcome), raster_partition(rects, kept, top)
