@@ -88,9 +88,9 @@ def test_the_grid_is_run_near_its_postman_tour(monkeypatch):
     # 60 open edges of a 5 x 5 grid, shuffled: the hand-written search alone stalls at
     # 118.9 mm of travel; the solver's tour is within 10 % of the bound (84.1 mm)
     job = grid(5)
-    result = order_ops(job)
+    result = order_ops(job, thorough=True)
     assert violations(dataclasses.replace(job, ops=result.ops)) == []
-    assert result.ops == order_ops(job).ops  # the same on every run
+    assert result.ops == order_ops(job, thorough=True).ops  # the same on every run
     monkeypatch.setattr(routing, "MIN_PATHS", 10**9)
-    alone = order_ops(job)
+    alone = order_ops(job, thorough=True)
     assert result.travel_after < 0.85 * alone.travel_after

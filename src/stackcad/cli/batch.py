@@ -99,6 +99,8 @@ def _options(ctx: click.Context) -> list[str]:
             out += [flag, str(p[name])]
     thickness = (ctx.obj or {}).get("thickness")
     out += ["--thickness", repr(thickness)] if thickness is not None else []
+    order = (ctx.obj or {}).get("order")
+    out += ["--order", order] if order not in (None, "auto") else []
     out += ["--force"] if p.get("force") else []
     return out
 

@@ -63,6 +63,12 @@ def _model_options(f, many: bool = False):
         help="Staging: fewest stage breaks, the least laser time and manual steps, or one sheet per stage."
     )(f)
     f = click.option(
+        "--order", default="auto", type=click.Choice(["auto", "fast", "thorough"]), show_default=True,
+        expose_value=False, callback=_keep,
+        help="Path order: fast (about 1 ms per path), thorough (PyVRP's tours too: seconds on large jobs), "
+        "or auto (thorough only where the travel left to save is over 2 % of the laser time).",
+    )(f)
+    f = click.option(
         "--thickness", type=float, default=None, expose_value=False, callback=_keep,
         help="Sheet thickness in mm for a drawing (.svg, .dxf: default 3; .step: default from its heights).",
     )(f)
@@ -128,7 +134,8 @@ def _compile(model, stack_name, material, machine, stages, loaded: dict | None =
         if isinstance(stack, Job):
             jobs[var] = (None, _job_on(stack, model, material, machine, stages))
             continue
-        job = stack.compile(material=material, machine=machine, stages=stages)
+        order = (click.get_current_context().obj or {}).get("order") or "auto"
+        job = stack.compile(material=material, machine=machine, stages=stages, order=order)
         job.provenance = provenance(model_hash(model), "stackcad " + " ".join(sys.argv[1:]))
         jobs[var] = (stack, job)
     return jobs

@@ -15,8 +15,10 @@ from .provenance import provenance
 from .report import weld_length_in
 
 
-def compile_stack(stack, material=None, machine=None, stages="auto", **options) -> Job:
+def compile_stack(stack, material=None, machine=None, stages="auto", order="auto", **options) -> Job:
     """Compile a Stack into a Job. See ``Stack.compile``.
+
+    ``order``: the path order's search, "auto", "fast" or "thorough" (``stackcad.job.order``).
 
     ``stages="fastest"``: of the plans that pass, the one whose laser time and manual steps
     (the profile's allowance per step) take least, any number of stage breaks. Starting from
@@ -24,6 +26,9 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
     notes that feeding sheets in one by one is faster, as each cut goes through fewer
     sheets, but every break costs the operator steps. ``extras["stage_options"]`` lists
     every plan tried, with its times."""
+    from .order.ordering import check_order
+
+    check_order(order)  # before the work, not after it
     maps = stack.sheet_maps()
     process, material_name, machine_name, allow_subkerf = _settings(material, machine, maps[-1].thickness)
     bodies = {b.name: list(b.parts) for b in stack.bodies}
@@ -33,14 +38,14 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
         requests = stack.weld_requests(process)
     context = (stack, maps, bodies, process, material_name, machine_name, subkerf, requests)
     if stages != "fastest":
-        return _compiled(context, stages, options)
-    return _fastest(context, options)
+        return _compiled(context, stages, options, order)
+    return _fastest(context, options, order)
 
 
-def _fastest(context, options) -> Job:
+def _fastest(context, options, order: str) -> Job:
     """The fastest plan (see compile_stack), found by adding one stage break at a time."""
     n = len(context[1])
-    best = _compiled(context, "auto", options)
+    best = _compiled(context, "auto", options, order)
     tried = [(best, best.timing())]  # every plan with its time, estimated once
     fastest = tried[0][1].all_seconds
     while True:
@@ -48,7 +53,7 @@ def _fastest(context, options) -> Job:
         better = None
         for sheet in sorted(set(range(n - 1)) - breaks):
             try:
-                job = _compiled(context, _groups(breaks | {sheet}, n), options)
+                job = _compiled(context, _groups(breaks | {sheet}, n), options, order)
             except PlanError:
                 continue
             tried.append((job, job.timing()))
@@ -86,7 +91,7 @@ def _option(job: Job, t, chosen: bool) -> dict:
     }
 
 
-def _compiled(context, stages, options) -> Job:
+def _compiled(context, stages, options, order: str = "auto") -> Job:
     """The rest of compile_stack for one choice of stages."""
     stack, maps, bodies, process, material_name, machine_name, subkerf, requests = context
     with step(f"planning stages of {len(maps)} sheets"):
@@ -104,7 +109,7 @@ def _compiled(context, stages, options) -> Job:
         provenance=provenance(),
     )
     job.warnings = subkerf + warnings
-    job.optimise()  # paths ordered inside every pen, doubled cuts merged (stackcad.job.order)
+    job.optimise(order)  # paths ordered inside every pen, doubled cuts merged (stackcad.job.order)
     if requests:
         job.extras = {**job.extras, "weld_requests": [_delivered(job, r) for r in requests]}
     return job

@@ -250,12 +250,13 @@ class Job:
 
         return job_time(self, machine)
 
-    def optimise(self) -> "Job":
+    def optimise(self, order: str = "auto") -> "Job":
         """Order the paths inside every pen for less travel and merge doubled cuts, in place
-        (``stackcad.job.order``); ``extras`` then record what it saved and the time estimate."""
+        (``stackcad.job.order``); ``extras`` then record what it saved and the time estimate.
+        ``order``: "auto", "fast" or "thorough" (see ``Stack.compile``)."""
         from .order import optimise
 
-        return optimise(self)
+        return optimise(self, order)
 
     def save(self, directory: str | Path, formats=None, name: str | None = None, **profiles) -> list[Path]:
         """Write the laser files, job.json, README.txt and the job sheet index.html into

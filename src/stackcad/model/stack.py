@@ -480,16 +480,23 @@ class Stack:
         return lo, hi
 
     # -- compile and display -----------------------------------------------------
-    def compile(self, material: str | None = None, machine: str | None = None, stages: str = "auto", **options):
+    def compile(
+        self, material: str | None = None, machine: str | None = None, stages: str = "auto", order: str = "auto",
+        **options,
+    ):
         """Plan the laser job for this stack; see ``stackcad.job.compile.compile_stack``.
 
         ``stages``: "auto" (fewest stage breaks that pass), "fastest" (the least laser time
         and manual steps, any number of breaks), "incremental" (one sheet per stage), or
-        the sheets each stage adds (``[[0, 1], [2]]``)."""
+        the sheets each stage adds (``[[0, 1], [2]]``).
+        ``order``: how hard the path order searches: "fast" (greedy tours and local search,
+        about a millisecond per path), "thorough" (PyVRP's tours too: seconds on a large job)
+        or "auto" (fast, and thorough where the travel left to save is worth more than 2 % of
+        the laser time). Defaults to "auto"."""
         # a facade: the one import from the model up the flow, lazy (the planner is heavy)
         from ..job.compile import compile_stack
 
-        return compile_stack(self, material=material, machine=machine, stages=stages, **options)
+        return compile_stack(self, material=material, machine=machine, stages=stages, order=order, **options)
 
     def summary(self) -> str:
         lines = [

@@ -243,7 +243,8 @@ def _describe_removals(maps: list[SheetMap], stages: list[Stage], outcome, ops: 
     # ask only for what must come out, if the job passes that way; else for all the simulation lifted
     needed = [[r for r in remove if r["forces_break"]] for remove in removals]
     _fill(stages, maps, needed, healed, process)
-    final = simulate(maps, ops, stages, process)
+    # nothing lifted: the instructions ask for nothing, so the run is the one just judged
+    final = outcome if not any(removals) else simulate(maps, ops, stages, process)
     if not final.ok or len(final.lifted) != sum(map(len, needed)):
         _fill(stages, maps, removals, healed, process)
         final = simulate(maps, ops, stages, process)

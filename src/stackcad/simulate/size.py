@@ -67,35 +67,35 @@ def _trimmed(line: LineString, side: str, half: float, sheet_map: SheetMap, heal
     keep = outlines[""][regions]
     for zone in healed:
         keep &= ~shapely.contains(zone, edges)
-    out: dict[str, list] = {}
-    for k in np.flatnonzero(keep):
-        label = sheet_map.regions[regions[k]].label
+    out: dict[str, tuple] = {}
+    kept = np.flatnonzero(keep)
+    labels = [sheet_map.regions[regions[k]].label for k in kept]
+    for label in dict.fromkeys(labels):
         if label not in outlines:
             outlines[label] = sheet_map.geometry(label).boundary
-        edge = edges[k]
-        depth = outlines[label].distance(edge)
+        ks = kept[[lab == label for lab in labels]]
+        depths = shapely.distance(outlines[label], edges[ks])
         # deeper in, the release runs through the body, not along its edge: a sever (healed
         # or reported as one), not a change of size
-        if depth < TOLERANCE or depth > reach:
+        ok = (depths >= TOLERANCE) & (depths <= reach)
+        if not ok.any():
             continue
-        entry = out.setdefault(label, [0.0, 0.0, edge])
-        entry[1] += line.length / n
-        # the deepest point, ties (as printed) to the lowest: one place for one trim
-        if (-round(depth, 2), round(edge.x, 1), round(edge.y, 1)) < (
-            -round(entry[0], 2), round(entry[2].x, 1), round(entry[2].y, 1)
-        ):
-            entry[0], entry[2] = depth, edge
-    return {body: tuple(v) for body, v in out.items()}
+        ks, depths = ks[ok], depths[ok]
+        xy = shapely.get_coordinates(edges[ks])
+        # the deepest point, ties (as printed) to the lowest, then to the first: one place for one trim
+        j = min(range(len(ks)), key=lambda q: (-round(depths[q], 2), round(xy[q, 0], 1), round(xy[q, 1], 1)))
+        out[label] = (float(depths[j]), sum([line.length / n] * len(ks)), edges[ks[j]])  # summed as it was
+    return out
 
 
 def _from_lowest(line: LineString) -> LineString:
     """A closed line started at its lowest vertex (x, then y)."""
-    coords = list(line.coords)
-    if len(coords) < 4 or coords[0] != coords[-1]:
+    coords = shapely.get_coordinates(line)
+    if len(coords) < 4 or (coords[0] != coords[-1]).any():
         return line
     ring = coords[:-1]
-    i = min(range(len(ring)), key=lambda j: ring[j])
-    return LineString(ring[i:] + ring[:i] + [ring[i]])
+    i = int(np.lexsort((ring[:, 1], ring[:, 0]))[0])  # stable: the first of equal vertices
+    return LineString(np.vstack([ring[i:], ring[:i], ring[i : i + 1]]))
 
 
 def _problem(op: Op, parent: Op | None, sheet: int, sheets: int, body: str, depth: float, length: float, where: Point):

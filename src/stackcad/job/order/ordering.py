@@ -40,6 +40,7 @@ class Ordering:
     travel_after: float
     merged: tuple[Merge, ...] = ()
     doubled: tuple[Merge, ...] = ()
+    search: str = "fast"
 
     def to_dict(self) -> dict:
         """The ``extras["order"]`` entry of job.json."""
@@ -48,31 +49,69 @@ class Ordering:
             "travel_after_mm": round(self.travel_after, 1),
             "merged": [{"op": m.op, "kept": m.kept, "mm": round(m.length, 4)} for m in self.merged],
             "doubled": [{"op": m.op, "kept": m.kept, "mm": round(m.length, 4)} for m in self.doubled],
+            "search": self.search,
         }
 
 
-def optimise(job: "Job") -> "Job":
+ORDERS = ("auto", "fast", "thorough")
+"""``order=`` of ``optimise`` and ``Stack.compile``: the fast search alone, the thorough one
+(PyVRP's tours too), or the fast one and then the thorough one where it may pay."""
+
+AUTO_SHARE = 0.02
+"""``order="auto"`` runs the thorough search when the travel still to save (the travel
+time above its lower bound) is worth more than this share of the job's laser time."""
+
+
+def optimise(job: "Job", order: str = "auto") -> "Job":
     """Order ``job``'s paths and merge its doubled cuts in place (see the module docstring);
     record what was done in ``job.extras["order"]`` and the time estimate on the job's
-    machine in ``job.extras["time"]``. A job the pens cannot express stays as it is."""
+    machine in ``job.extras["time"]``. A job the pens cannot express stays as it is.
+
+    ``order``: "fast" (greedy tours and local search, about a millisecond per path),
+    "thorough" (PyVRP's tours too) or "auto" (fast, then thorough where the travel still to
+    save is worth more than ``AUTO_SHARE`` of the laser time; the faster job is kept)."""
     from ...errors import StackError
     from ..timing import job_time
 
+    check_order(order)
+    ops = job.ops
     try:
-        result = order_ops(job)
+        result = order_ops(job, thorough=order == "thorough")
     except StackError as e:  # e.g. a pen faster than the machine: export will say so
         log.warning("paths not ordered: %s", e)
         return job
     job.ops = result.ops
-    job.extras = {**job.extras, "order": result.to_dict(), "time": job_time(job).to_dict()}
+    t = job_time(job)
+    if order == "auto" and t.total.travel - t.total.bound_travel > AUTO_SHARE * t.total.seconds:
+        fast = result
+        job.ops = ops
+        result = order_ops(job, thorough=True)
+        job.ops = result.ops
+        thorough = job_time(job)
+        if thorough.total.seconds < t.total.seconds - 1e-9:
+            t = thorough
+        else:  # the bound's slack, not the order, was most of what looked left to save
+            log.info("path order: the thorough search found no faster job")
+            result = fast
+            job.ops = result.ops
+    job.extras = {**job.extras, "order": result.to_dict(), "time": t.to_dict()}
     return job
 
 
-def order_ops(job: "Job", machine=None, material=None) -> Ordering:
+def check_order(order: str) -> None:
+    """Raise a PlanError unless ``order`` is one of ``ORDERS``."""
+    from ...errors import PlanError
+
+    if order not in ORDERS:
+        raise PlanError(f"order={order!r} is not a path order: choose one of {', '.join(map(repr, ORDERS))}")
+
+
+def order_ops(job: "Job", machine=None, material=None, thorough: bool = False) -> Ordering:
     """The ops of ``job`` with doubled cuts merged and paths ordered inside every pen.
 
     ``machine`` and ``material`` (profiles, names or paths; default: the job's) decide the
-    pens and where pen sets start; the order holds on any machine.
+    pens and where pen sets start; the order holds on any machine. ``thorough``: also
+    start from the planner's order and PyVRP's tours (``routing``), not the greedy tour alone.
 
     Raises:
         StackError: the pens cannot express the job (see ``stackcad.job.pens.pen_plan``).
@@ -95,7 +134,7 @@ def order_ops(job: "Job", machine=None, material=None) -> Ordering:
     merged_sets = plan(merged_ops) if merged else sets
     if merged:  # what stays doubled, by the ids it now has
         doubled = doubled_cuts(merged_sets, MERGED_KINDS)
-    ordered, joint, planned = _order(merged_ops, merged_sets)  # planned: the planner's order, grouped by pen
+    ordered, joint, planned = _order(merged_ops, merged_sets, thorough)  # planned: the planner's order, grouped by pen
     (t_ordered, after), (t_planned, travel_planned) = measure(ordered), measure(planned)
     if joint != ordered:  # entries chosen over whole pen sets: kept where the job gets faster
         t_joint, travel_joint = measure(joint)
@@ -109,13 +148,13 @@ def order_ops(job: "Job", machine=None, material=None) -> Ordering:
         log.info("path order: travel %.0f mm -> %.0f mm (%.0f %% less)", before, after, saved)
     if merged:
         log.info("merged %d doubled cuts (%.3f mm cut once instead of twice)", len(merged), sum(m.length for m in merged))
-    return Ordering(ordered, before, after, tuple(merged), tuple(doubled))
+    return Ordering(ordered, before, after, tuple(merged), tuple(doubled), "thorough" if thorough else "fast")
 
 
 # -- ordering --------------------------------------------------------------------------
 
 
-def _order(ops: list[Op], sets: list["PenSet"]) -> tuple[list[Op], list[Op], list[Op]]:
+def _order(ops: list[Op], sets: list["PenSet"], thorough: bool = False) -> tuple[list[Op], list[Op], list[Op]]:
     """``ops`` stage by stage, pen by pen: each pen's paths in the best order found; the same
     with every pen set's entries chosen again over the whole set (the end of one pen is the
     start of the next); and the ops in their order in ``ops`` wherever the precedence allows it."""
@@ -130,7 +169,7 @@ def _order(ops: list[Op], sets: list["PenSet"]) -> tuple[list[Op], list[Op], lis
             runs.append([])
             for pen in pen_set.pens:
                 ids = list(dict.fromkeys(t.op for t in pen.paths))
-                best, given = _order_pen([by_id[k] for k in ids if k not in chosen], here)
+                best, given = _order_pen([by_id[k] for k in ids if k not in chosen], here, thorough)
                 for op, choice in best:
                     chosen[op.id] = choice
                     order.append(op.id)
@@ -175,9 +214,10 @@ def _other(side: str | None) -> str | None:
     return {"left": "right", "right": "left"}.get(side, side)
 
 
-def _order_pen(ops: list[Op], start: Point) -> tuple[list[tuple[Op, int]], list[Op]]:
+def _order_pen(ops: list[Op], start: Point, thorough: bool = False) -> tuple[list[tuple[Op, int]], list[Op]]:
     """The ops of one pen in the best run order found from ``start``, each with its choice
-    (see ``TourPath``); and the given order, changed only where the precedence needs it."""
+    (see ``TourPath``); and the given order, changed only where the precedence needs it.
+    The greedy tour is polished; ``thorough``: the given order and PyVRP's tours too."""
     if not ops:
         return [], []
     n = len(ops)
@@ -192,7 +232,8 @@ def _order_pen(ops: list[Op], start: Point) -> tuple[list[tuple[Op, int]], list[
         log.warning("path order: contours of op %d cross; its pen keeps the planner's order", ops[0].id)
         return [(op, 0) for op in ops], list(ops)
     paths = [TourPath(op) for op in ops]
-    starts = [greedy(paths, start, succ, pred), (given, [0] * n)]
-    starts += solved(paths, start, succ, pred)
+    starts = [greedy(paths, start, succ, pred)]
+    if thorough:
+        starts += [(given, [0] * n), *solved(paths, start, succ, pred)]
     _, seq, choice = min((Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
     return [(ops[i], choice[i]) for i in seq], [ops[i] for i in given]

@@ -211,8 +211,10 @@ class Tour:
         if n <= SMALL:  # every path is a neighbour
             self.near = [[j for j in range(n) if j != i] for i in range(n)]
             self.near_start = list(range(n))
-        else:
-            self.near = [[j for j in near([self.ent[i], self.ext[i]]) if j != i][:NEIGHBOURS] for i in range(n)]
+        else:  # one query for every path's entry and exit: per path, its nearest owners in order
+            _, idx = tree.query(np.array([p for i in range(n) for p in (self.ent[i], self.ext[i])]), k=k)
+            rows = owner[np.asarray(idx).reshape(n, -1)].tolist()
+            self.near = [[j for j in dict.fromkeys(row) if j != i][:NEIGHBOURS] for i, row in enumerate(rows)]
             self.near_start = near([self.start])[:NEIGHBOURS]
         # don't-look bits: a path is tried again only once a move has changed its neighbours
         self.active = [True] * n
