@@ -65,7 +65,7 @@ def _model_options(f, many: bool = False):
     f = click.option(
         "--order", default="auto", type=click.Choice(["auto", "fast", "thorough"]), show_default=True,
         expose_value=False, callback=_keep,
-        help="Path order: fast (about 1 ms per path), thorough (PyVRP's tours too: seconds on large jobs), "
+        help="Path order: fast (a few ms per path), thorough (PyVRP's tours too: seconds on large jobs), "
         "or auto (thorough only where the travel left to save is over 2 % of the laser time).",
     )(f)
     f = click.option(

@@ -489,8 +489,8 @@ class Stack:
         ``stages``: "auto" (fewest stage breaks that pass), "fastest" (the least laser time
         and manual steps, any number of breaks), "incremental" (one sheet per stage), or
         the sheets each stage adds (``[[0, 1], [2]]``).
-        ``order``: how hard the path order searches: "fast" (greedy tours and local search,
-        about a millisecond per path), "thorough" (PyVRP's tours too: seconds on a large job)
+        ``order``: how hard the path order searches: "fast" (greedy tour and local search, a
+        few milliseconds per path), "thorough" (PyVRP's tours too: seconds on a large job)
         or "auto" (fast, and thorough where the travel left to save is worth more than 2 % of
         the laser time). Defaults to "auto"."""
         # a facade: the one import from the model up the flow, lazy (the planner is heavy)

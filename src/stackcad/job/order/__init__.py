@@ -21,10 +21,14 @@ path starts and which way each open path runs:
 3. Starting tours. Greedy nearest neighbour from where the previous pen of the set ended
    (the origin for the first), over a k-d tree of every entry (any vertex of a closed path,
    either end of an open one), taking only paths whose inner contours are done (vpype's
-   ``linesort``); the planner's own order, changed only where the precedence needs it; and
-   PyVRP's iterated local search over every way into each path (``routing``: a generalised
-   travelling salesman path), repaired to the precedence, and where there is precedence
-   also solved level by level (innermost contours first).
+   ``linesort``); and the planner's own order, changed only where the precedence needs it.
+   The thorough search (``order="thorough"``) adds PyVRP's iterated local search over every
+   way into each path (``routing``: a generalised travelling salesman path), repaired to the
+   precedence, and where there is precedence also solved level by level (innermost contours
+   first). ``order="auto"`` (the default) runs the fast search, and the thorough one only
+   when the travel time above its lower bound is more than ``AUTO_SHARE`` of the job's
+   laser time, keeping whichever job is faster: travel is a few per cent of a job, and the
+   solver costs seconds where the fast search costs milliseconds.
 4. Local search from each start: 2-opt (run a stretch of paths backwards) and Or-opt (move
    one to three paths elsewhere, either way round) under the precedence, over each path's
    nearest neighbours; then the best entries for the sequence by dynamic programming;
@@ -33,7 +37,8 @@ path starts and which way each open path runs:
    (where one pen ends, the next starts), and kept where the job gets faster.
 5. The job's time as ``stackcad.job.timing`` estimates it (every pen set from the origin) is
    compared with the planner's order (merged too): if it got worse, the planner's order
-   stays. What was saved and merged is logged and returned.
+   stays. What was saved and merged, and which search ran (``extras["order"]["search"]``),
+   is logged and returned. Neither search reads a clock: the same job gives the same order.
 
 Sides. Reversing an open path swaps its left and right. A heal's side is its own (the side
 of its offset cut), so a reversed heal swaps its side. A release's side is its parent's

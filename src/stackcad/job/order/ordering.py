@@ -67,7 +67,8 @@ def optimise(job: "Job", order: str = "auto") -> "Job":
     record what was done in ``job.extras["order"]`` and the time estimate on the job's
     machine in ``job.extras["time"]``. A job the pens cannot express stays as it is.
 
-    ``order``: "fast" (greedy tours and local search, about a millisecond per path),
+    ``order``: "fast" (the greedy tour and the planner's order, polished by the local
+    search: a few milliseconds per path),
     "thorough" (PyVRP's tours too) or "auto" (fast, then thorough where the travel still to
     save is worth more than ``AUTO_SHARE`` of the laser time; the faster job is kept)."""
     from ...errors import StackError
@@ -111,7 +112,7 @@ def order_ops(job: "Job", machine=None, material=None, thorough: bool = False) -
 
     ``machine`` and ``material`` (profiles, names or paths; default: the job's) decide the
     pens and where pen sets start; the order holds on any machine. ``thorough``: also
-    start from the planner's order and PyVRP's tours (``routing``), not the greedy tour alone.
+    start from PyVRP's tours (``routing``), not only the greedy tour and the planner's order.
 
     Raises:
         StackError: the pens cannot express the job (see ``stackcad.job.pens.pen_plan``).
@@ -217,7 +218,7 @@ def _other(side: str | None) -> str | None:
 def _order_pen(ops: list[Op], start: Point, thorough: bool = False) -> tuple[list[tuple[Op, int]], list[Op]]:
     """The ops of one pen in the best run order found from ``start``, each with its choice
     (see ``TourPath``); and the given order, changed only where the precedence needs it.
-    The greedy tour is polished; ``thorough``: the given order and PyVRP's tours too."""
+    The greedy tour and the given order are polished; ``thorough``: PyVRP's tours too."""
     if not ops:
         return [], []
     n = len(ops)
@@ -232,8 +233,8 @@ def _order_pen(ops: list[Op], start: Point, thorough: bool = False) -> tuple[lis
         log.warning("path order: contours of op %d cross; its pen keeps the planner's order", ops[0].id)
         return [(op, 0) for op in ops], list(ops)
     paths = [TourPath(op) for op in ops]
-    starts = [greedy(paths, start, succ, pred)]
+    starts = [greedy(paths, start, succ, pred), (given, [0] * n)]
     if thorough:
-        starts += [(given, [0] * n), *solved(paths, start, succ, pred)]
+        starts += solved(paths, start, succ, pred)
     _, seq, choice = min((Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
     return [(ops[i], choice[i]) for i in seq], [ops[i] for i in given]

@@ -1,5 +1,6 @@
 """A pen's tour from a routing solver: PyVRP's iterated local search over every way into each
-path, then repaired to the precedence (step 3 of the order package docstring).
+path, then repaired to the precedence (step 3 of the order package docstring; the thorough
+search only).
 
 The problem is a generalised travelling salesman path: from the start, visit each path once,
 entering a closed path at one of its vertices (and leaving it there) or running an open path
