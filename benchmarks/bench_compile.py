@@ -16,7 +16,10 @@ import statistics
 
 from common import best_of, models, table, verdict
 
-TARGET = 3.0
+TARGET = 2.0
+"""Geometric mean of stackcad / build123d over the models."""
+WORST = 4.0
+"""No model above this."""
 
 
 def stackcad_compile(stack) -> None:
@@ -44,10 +47,13 @@ def main() -> list[list]:
         order = best_of(lambda: dataclasses.replace(m.job).optimise())  # its share of compile
         rows.append([m.name, len(m.stack.parts), len(m.stack.sheets), f"{ours:.2f}", f"{order:.2f}",
                      f"{base:.2f}", ours / base])
-    print("3. compile time (s): stackcad vs build123d sectioning every sheet (target ratio <= %.0f)" % TARGET)
+    print("3. compile time (s): stackcad vs build123d sectioning every sheet (target geometric mean <= %.0f, "
+          "none above %.0f)" % (TARGET, WORST))
     print(table(["model", "parts", "sheets", "stackcad", "of which order", "build123d", "ratio"], rows))
     ratio = statistics.geometric_mean(r[-1] for r in rows)
-    print(f"geometric mean ratio {ratio:.1f}: {verdict(ratio, TARGET)}")
+    worst = max(rows, key=lambda r: r[-1])
+    print(f"geometric mean ratio {ratio:.2f}: {verdict(ratio, TARGET)}; worst {worst[0]} {worst[-1]:.2f} "
+          f"(target <= {WORST:.0f}): {verdict(worst[-1], WORST)}")
     return rows
 
 

@@ -6,7 +6,7 @@ model (``Stack.extrude`` of every part: B-rep slicing and the overlap and work-a
 checks), ``Stack.compile``, and the baseline, build123d alone sectioning the same solids
 at every sheet's mid-height (``bench_compile.build123d_sections``). The ratio is
 stackcad's work on the solids (slicing every part again, then the compile) over that
-baseline, in the same run.
+baseline, in the same run. Times are CPU seconds of this process (see ``common.best_of``).
 
 Targets: the ratio at 1,000 buildings <= 2, and the exponent of compile time between 100
 and 1,000 buildings (log of the time ratio over log of the parts ratio; 1 is linear) <=
@@ -77,25 +77,25 @@ def slicing(stack) -> float:
     """Seconds to slice every part's B-rep again (what ``Stack.extrude`` did)."""
     from stackcad.model.slicing import slice_part
 
-    start = time.perf_counter()
+    start = time.process_time()
     for part in stack.parts:
         slice_part(part.name, part.shape, stack.boundaries, stack.tolerance, stack.snap)
-    return time.perf_counter() - start
+    return time.process_time() - start
 
 
 def main(sizes=SIZES) -> list[list]:
     rows, compiles, ratios = [], {}, {}
     campus(1).compile()  # warm up: imports and caches are not what grows
     for n in sizes:
-        start = time.perf_counter()
+        start = time.process_time()
         stack = campus(n)
-        built = time.perf_counter()
+        built = time.process_time()
         job = stack.compile()
-        done = time.perf_counter()
+        done = time.process_time()
         ours = slicing(stack) + (done - built)
-        start_b = time.perf_counter()
+        start_b = time.process_time()
         build123d_sections(stack)
-        base = time.perf_counter() - start_b
+        base = time.process_time() - start_b
         compiles[n], ratios[n] = done - built, ours / base
         order = job.extras.get("order", {})
         rows.append([n + 1, len(job.ops), len(job.stages), f"{built - start:.2f}", f"{done - built:.2f}",

@@ -20,6 +20,7 @@ Run:  .venv/bin/python benchmarks/bench_travel.py
 
 from __future__ import annotations
 
+import dataclasses
 import statistics
 import time
 
@@ -29,7 +30,10 @@ from stackcad.job.order import routing
 from stackcad.job.order.tours import Tour, TourPath, greedy
 from stackcad.job.timing import travel_bound, travel_mm
 
-TARGET = 1.15
+TARGET = 1.3
+"""Geometric mean of the default order's travel over the tight bound."""
+THOROUGH = 1.15
+"""The same for the thorough search (``order="thorough"``)."""
 WORST = 1.5
 TIGHT = 10
 
@@ -74,6 +78,18 @@ def long_solve(job, factor: int = 10) -> float:
         routing.MAX_ITERATIONS, routing.ITERATIONS_PER_PATH = saved
 
 
+def thorough(job) -> tuple[float, float, str]:
+    """Travel (mm) and CPU seconds of the thorough search run on the compiled job (its
+    default order is then one of the starts), and the search whose order was kept."""
+    from stackcad.job.order import optimise
+
+    copy = dataclasses.replace(job, ops=list(job.ops), extras=dict(job.extras))
+    start = time.process_time()
+    optimise(copy, "thorough")
+    seconds = time.process_time() - start
+    return sum(travel_mm(s) for s in copy.pen_plan()), seconds, copy.extras["order"]["search"]
+
+
 def main() -> list[list]:
     rows = []
     for m in models():
@@ -82,21 +98,29 @@ def main() -> list[list]:
         start = time.perf_counter()
         reported, tight, exact = bounds(m.job)
         seconds = time.perf_counter() - start
-        best = long_solve(m.job) if ours / tight > TARGET else ours
+        deep, deep_s, _ = thorough(m.job)
+        best = long_solve(m.job) if deep / tight > THOROUGH else deep
         rows.append(
-            [m.name, len(m.job.ops), f"{planner:.0f}", f"{ours:.0f}", f"{reported:.0f}", ours / reported,
-             f"{tight:.0f}" + (" =opt" if exact else ""), ours / tight, f"{best:.0f}", ours / best, f"{seconds:.1f}"]
+            [m.name, len(m.job.ops), f"{planner:.0f}", f"{ours:.0f}", m.job.extras["order"].get("search", "-"),
+             f"{reported:.0f}", ours / reported, f"{tight:.0f}" + (" =opt" if exact else ""), ours / tight,
+             f"{deep:.0f}", deep / tight, f"{deep_s:.1f}", f"{best:.0f}", deep / best, f"{seconds:.1f}"]
         )
-    print("2. travel (mm): our order vs the travel lower bound (target ratio <= %.2f)" % TARGET)
-    print(table(["model", "ops", "planner", "ours", "bound", "ratio", "tight bound", "ratio", "long solve", "ratio",
-                 "bounds s"], rows))
-    reported = statistics.geometric_mean(r[5] for r in rows)
-    tight = statistics.geometric_mean(r[7] for r in rows)
-    worst = max(rows, key=lambda r: r[7])
-    print(f"geometric mean ratio {reported:.2f} to the reported bound, {tight:.2f} to the tight one: "
-          f"{verdict(tight, TARGET)}; worst {worst[0]} {worst[7]:.2f} (target <= {WORST}): {verdict(worst[7], WORST)}")
-    print("long solve: the best tour found with no precedence and 10x the iterations, where the ratio is over "
-          f"{TARGET} (else ours); geometric mean ours / long solve {statistics.geometric_mean(r[9] for r in rows):.2f}")
+    print("2. travel (mm): the default order and the thorough one vs the travel lower bound (target ratios "
+          "<= %.2f and <= %.2f to the tight bound)" % (TARGET, THOROUGH))
+    print(table(["model", "ops", "planner", "default", "search", "bound", "ratio", "tight bound", "ratio", "thorough",
+                 "ratio", "thorough cpu s", "long solve", "thorough / long", "bounds s"], rows))
+    reported = statistics.geometric_mean(r[6] for r in rows)
+    tight = statistics.geometric_mean(r[8] for r in rows)
+    deep = statistics.geometric_mean(r[10] for r in rows)
+    worst = max(rows, key=lambda r: r[8])
+    print(f"default order: geometric mean ratio {reported:.2f} to the reported bound, {tight:.2f} to the tight one "
+          f"(target <= {TARGET}): {verdict(tight, TARGET)}; worst {worst[0]} {worst[8]:.2f} (target <= {WORST}): "
+          f"{verdict(worst[8], WORST)}")
+    print(f"thorough order: geometric mean ratio {deep:.2f} to the tight bound (target <= {THOROUGH}): "
+          f"{verdict(deep, THOROUGH)}")
+    print("long solve: the best tour found with no precedence and 10x the iterations, where the thorough ratio is "
+          f"over {THOROUGH} (else the thorough tour); geometric mean thorough / long solve "
+          f"{statistics.geometric_mean(r[13] for r in rows):.2f}")
     return rows
 
 

@@ -29,7 +29,7 @@ class Model:
     name: str
     stack: object  # stackcad.Stack
     job: object  # stackcad.Job, compiled by stackcad
-    seconds: float  # compile time of that job
+    seconds: float  # compile time of that job (CPU seconds)
 
 
 def campus(buildings: int, sheets: int = 5, seed: int = 1):
@@ -93,19 +93,20 @@ def models() -> tuple[Model, ...]:
     stacks = example_stacks() + [(name, make()) for name, make in GENERATED.items()]
     out = []
     for name, stack in stacks:
-        start = time.perf_counter()
+        start = time.process_time()
         job = stack.compile()
-        out.append(Model(name, stack, job, time.perf_counter() - start))
+        out.append(Model(name, stack, job, time.process_time() - start))
     return tuple(out)
 
 
 def best_of(fn: Callable[[], object], runs: int = 3) -> float:
-    """The shortest wall time of ``runs`` calls, seconds."""
+    """The shortest CPU time of ``runs`` calls, seconds (this process's: other work on a
+    shared machine slows a ratio's two sides alike, where wall time would not)."""
     best = float("inf")
     for _ in range(runs):
-        start = time.perf_counter()
+        start = time.process_time()
         fn()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best
 
 

@@ -9,6 +9,8 @@ says where its numbers come from, and docs/profiles.md lists the keys and units.
 
 from __future__ import annotations
 
+import functools
+
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -127,6 +129,13 @@ def _load(kind: str, name_or_path: str | Path, default: str, build: Callable[[Ta
                 f"or pass the path to your own .toml file"
             )
         data, source, stem = resource.read_bytes(), f"{kind}/{name}.toml", name
+    return _built(data, source, stem, build)
+
+
+@functools.lru_cache(maxsize=64)
+def _built(data: bytes, source: str, stem: str, build: Callable[[Table, str, str], P]) -> P:
+    """The profile a file's bytes give, parsed once: a compile asks for the same few profiles
+    a dozen times, and profiles are frozen. A changed file has other bytes, so it is read anew."""
     try:
         parsed = tomllib.loads(data.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

@@ -1,0 +1,88 @@
+"""The CI regression guard: a short run of a few models that fails when compile gets slow or
+the job it makes gets worse, against thresholds with room for a noisy, shared machine.
+
+Per model: stackcad's work on the solids (slicing every part again, then ``Stack.compile``,
+as ``bench_compile`` measures it) against build123d alone sectioning the same solids at every
+sheet's mid-height (best of three); the travel against the lower bound the report prints;
+the laser time against the design's bound. Times are CPU seconds of this process, so other
+work on the machine slows both sides alike, not the ratio. The models: three examples and
+one generated campus of 100 buildings, under a minute on 2 cores.
+
+Exits 1 (printing which) when a ratio is over its threshold, else 0.
+
+Run:  .venv/bin/python benchmarks/guard.py
+"""
+
+from __future__ import annotations
+
+import runpy
+import statistics
+import sys
+import time
+
+from common import EXAMPLES, campus, table
+
+COMPILE = 4.0
+"""Most stackcad's compile may take, as a multiple of build123d's section of the same solids."""
+COMPILE_MEAN = 3.0
+"""Most the geometric mean of those ratios may be."""
+TRAVEL = 2.5
+"""Most the travel may be, as a multiple of the lower bound the report prints."""
+JOB_TIME = 1.8
+"""Most the laser time may be, as a multiple of the design's bound."""
+
+EXAMPLE_MODELS = ("scissors", "robot", "pinball")
+CAMPUS = 100
+
+
+def cpu(fn) -> float:
+    start = time.process_time()
+    fn()
+    return time.process_time() - start
+
+
+def stacks() -> list[tuple[str, object]]:
+    from stackcad import Stack
+
+    out = []
+    for name in EXAMPLE_MODELS:
+        ns = runpy.run_path(str(EXAMPLES / f"{name}.py"), run_name="__stackcad__")
+        out += [(name, v) for v in ns.values() if isinstance(v, Stack)][:1]
+    return out + [(f"campus{CAMPUS}", campus(CAMPUS))]
+
+
+def main() -> int:
+    from bench_compile import build123d_sections
+    from bench_scaling import slicing
+
+    campus(1).compile()  # imports and caches are not what is guarded
+    rows, failed = [], []
+    for name, stack in stacks():
+        stack.sheet_maps()
+        jobs = []
+        ours = cpu(lambda: jobs.append(stack.compile())) + cpu(lambda: slicing(stack))
+        base = min(cpu(lambda: build123d_sections(stack)) for _ in range(3))
+        t = jobs[0].timing()
+        ratios = {
+            "compile": ours / base,
+            "travel": t.total.travel_mm / t.total.bound_travel_mm if t.total.bound_travel_mm > 0 else 1.0,
+            "job time": t.total.seconds / t.design.seconds if t.design.seconds > 0 else 1.0,
+        }
+        limits = {"compile": COMPILE, "travel": TRAVEL, "job time": JOB_TIME}
+        failed += [f"{name}: {k} {v:.2f} > {limits[k]}" for k, v in ratios.items() if v > limits[k]]
+        rows.append([name, len(stack.parts), len(jobs[0].ops), f"{ours:.2f}", f"{base:.2f}", *ratios.values()])
+    print("regression guard (CPU seconds of this process; thresholds: compile <= %g x build123d's section, "
+          "geometric mean <= %g; travel <= %g x its bound; laser time <= %g x the design's bound)"
+          % (COMPILE, COMPILE_MEAN, TRAVEL, JOB_TIME))
+    print(table(["model", "parts", "ops", "stackcad s", "build123d s", "compile", "travel", "job time"], rows))
+    mean = statistics.geometric_mean(r[5] for r in rows)
+    print(f"geometric mean compile ratio {mean:.2f}")
+    if mean > COMPILE_MEAN:
+        failed.append(f"geometric mean compile ratio {mean:.2f} > {COMPILE_MEAN}")
+    for line in failed:
+        print("OVER THRESHOLD:", line)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
