@@ -79,3 +79,11 @@ def test_order_thorough_from_the_command_line(tmp_path):
     assert job["extras"]["order"]["search"] == "thorough"
     refused = CliRunner().invoke(main, ["build", str(SCISSORS), "--order", "quick"])
     assert refused.exit_code != EXIT_OK and "quick" in refused.output
+
+
+def test_auto_keeps_the_fast_order_where_the_thorough_one_is_no_faster(monkeypatch):
+    monkeypatch.setattr(ordering, "AUTO_SHARE", 0.0)
+    monkeypatch.setattr(ordering, "solved", lambda *a: [])  # the thorough search finds nothing more
+    auto = ordering.optimise(grid(4))
+    assert auto.extras["order"]["search"] == "fast"
+    assert [op.to_dict() for op in auto.ops] == [op.to_dict() for op in ordering.optimise(grid(4), "fast").ops]
