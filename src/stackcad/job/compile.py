@@ -12,7 +12,7 @@ from ..plan.checks import check_subkerf
 from ..process.progress import note, step
 from .job import Job
 from .provenance import provenance
-from .report import weld_length_in
+from .report import fused_edges, weld_length_in
 
 
 def compile_stack(stack, material=None, machine=None, stages="auto", order="auto", **options) -> Job:
@@ -111,15 +111,16 @@ def _compiled(context, stages, options, order: str = "auto") -> Job:
     job.warnings = subkerf + warnings
     job.optimise(order)  # paths ordered inside every pen, doubled cuts merged (stackcad.job.order)
     if requests:
-        job.extras = {**job.extras, "weld_requests": [_delivered(job, r) for r in requests]}
+        fused = fused_edges(job)  # once for every request
+        job.extras = {**job.extras, "weld_requests": [_delivered(job, r, fused) for r in requests]}
     return job
 
 
-def _delivered(job: Job, request) -> dict:
+def _delivered(job: Job, request, fused: list) -> dict:
     """A ``stack.weld(..., strength=)`` request, asked against delivered (``extras``)."""
     p = job.process
     per_mm = p.weld_strength_kpa * p.joint_width * 1e-3
-    mm = weld_length_in(job, request.region, request.interface)
+    mm = weld_length_in(job, request.region, request.interface, fused)
     return {
         "parts": list(request.parts),
         "sheets": [request.interface, request.interface + 1],

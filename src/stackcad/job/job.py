@@ -92,15 +92,17 @@ class Job:
     def _weak_welds(self) -> list:
         """A strength asked with ``stack.weld(..., strength=)`` that the ops no longer give."""
         from ..simulate import WEAK, Problem
-        from .report import weld_length_in
+        from .report import fused_edges, weld_length_in
 
         per_mm = self.process.weld_strength_kpa * self.process.joint_width * 1e-3
         out = []
+        fused = None
         for r in self.extras.get("weld_requests", []):
             if not r.get("asked_n") or "region" not in r:
                 continue
             region = Polygon(r["region"])
-            delivered = weld_length_in(self, region, r["sheets"][0]) * per_mm
+            fused = fused_edges(self) if fused is None else fused  # once for every request
+            delivered = weld_length_in(self, region, r["sheets"][0], fused) * per_mm
             if delivered < 0.99 * r["asked_n"]:
                 p = region.representative_point()
                 out.append(Problem(

@@ -74,16 +74,22 @@ def visible_heals(job) -> dict[int, float]:
     return out
 
 
-def weld_length_in(job, region, interface: int) -> float:
+def weld_length_in(job, region, interface: int, fused: list | None = None) -> float:
     """mm of path that welds ``interface`` inside ``region`` (a shapely polygon): what a
-    ``stack.weld(..., strength=)`` request gets."""
+    ``stack.weld(..., strength=)`` request gets. ``fused``: ``fused_edges(job)``, when the
+    caller asks for several requests (it reads the design at every edge of every op)."""
     from shapely.geometry import Point
 
     zone = region.buffer(job.process.kerf)
     return sum(
-        seg for op, seg, mid, welded in _fused(job)
+        seg for op, seg, mid, welded in (_fused(job) if fused is None else fused)
         if op.kind != "heal" and any(i == interface for _, i in welded) and zone.covers(Point(mid))
     )
+
+
+def fused_edges(job) -> list:
+    """``_fused(job)`` as a list, to ask ``weld_length_in`` about several requests."""
+    return list(_fused(job))
 
 
 def _fused(job):
