@@ -174,14 +174,14 @@ class Judge:
         kerf off on both sides, but the hole right inside it.
         """
         bits = self.design.body_bits(sheet, line)
-        mids, left, right, step = _flanks(bits, self.machine.process.kerf)
+        mids, (left, right), (beside_left, beside_right), step = _flanks(
+            bits, self.machine.process.kerf, across=(None, _BESIDE)
+        )
         if not len(mids):
             return None
-        _, beside_left, beside_right, _ = _flanks(bits, self.machine.process.kerf, across=_BESIDE)
-        on_left = self.design.region_labels_at(sheet, left)
-        on_right = self.design.region_labels_at(sheet, right)
-        near_left = self.design.region_labels_at(sheet, beside_left)
-        near_right = self.design.region_labels_at(sheet, beside_right)
+        m = len(mids)  # the four rows of samples located at once
+        labels = self.design.region_labels_at(sheet, np.concatenate([left, right, beside_left, beside_right]))
+        on_left, on_right, near_left, near_right = (labels[k * m : (k + 1) * m] for k in range(4))
         same = np.array([
             a == b == c == d and isinstance(a, str) for a, b, c, d in zip(on_left, on_right, near_left, near_right)
         ])
@@ -252,11 +252,13 @@ _BESIDE = 1e-3
 """mm: the distance of the samples right beside a sever line."""
 
 
-def _flanks(bits: list[LineString], offset: float, across: float | None = None):
+def _flanks(bits: list[LineString], offset: float, across=(None,)):
     """Stations every _STATION along ``bits`` (those at least ``offset`` long): (midpoints,
-    the points ``across`` (default ``offset``) to their left and right, the length each
-    station stands for)."""
-    mids, left, right, step = [], [], [], []
+    per distance in ``across`` (None: ``offset``) the points that far to their left and
+    right, the length each station stands for). One pass for every distance: the stations
+    are the same."""
+    mids, step = [], []
+    sides = [([], []) for _ in across]
     for bit in bits:
         if bit.length < offset:  # a corner clipped, or a crossing: no sever along a body
             continue
@@ -266,14 +268,15 @@ def _flanks(bits: list[LineString], offset: float, across: float | None = None):
         after = shapely.line_interpolate_point(bit, np.minimum(at + 1e-3, bit.length))
         t = shapely.get_coordinates(after) - shapely.get_coordinates(before)
         t /= np.linalg.norm(t, axis=1, keepdims=True)
-        normal = np.column_stack([-t[:, 1], t[:, 0]]) * (offset if across is None else across)
         mid = shapely.get_coordinates(shapely.line_interpolate_point(bit, at))
         mids += list(shapely.points(mid))
-        left += list(shapely.points(mid + normal))
-        right += list(shapely.points(mid - normal))
+        for (left, right), d in zip(sides, across):
+            normal = np.column_stack([-t[:, 1], t[:, 0]]) * (offset if d is None else d)
+            left += list(shapely.points(mid + normal))
+            right += list(shapely.points(mid - normal))
         step += [bit.length / n] * n
-    return (np.array(mids, dtype=object), np.array(left, dtype=object),
-            np.array(right, dtype=object), np.array(step))
+    points = lambda xs: np.array(xs, dtype=object)  # noqa: E731
+    return (points(mids), *[(points(left), points(right)) for left, right in sides], np.array(step))
 
 
 def invalid_op(op: Op, reason: str, ops: dict[int, Op]) -> Problem:
