@@ -110,6 +110,8 @@ def _options(ctx: click.Context) -> list[str]:
                        ("stages", "--stages"), ("formats", "--format")):
         if name in given and p[name] is not None:
             out += [flag, str(p[name])]
+    order = (ctx.obj or {}).get("order")
+    out += ["--order", order] if order not in (None, "auto") else []
     out += ["--force"] if p.get("force") else []
     out += ["--no-wait"] if p.get("no_wait") else []
     for name, value in ((ctx.obj or {}).get("limits") or {}).items():

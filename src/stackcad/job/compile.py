@@ -13,11 +13,13 @@ from ..plan.checks import check_subkerf
 from ..process.progress import note, step
 from .job import Job
 from .provenance import provenance
-from .report import weld_length_in
+from .report import fused_edges, weld_length_in
 
 
-def compile_stack(stack, material=None, machine=None, stages="auto", **options) -> Job:
+def compile_stack(stack, material=None, machine=None, stages="auto", order="auto", **options) -> Job:
     """Compile a Stack into a Job. See ``Stack.compile``.
+
+    ``order``: the path order's search, "auto", "fast" or "thorough" (``stackcad.job.order``).
 
     ``stages="auto"``: the fewest stage breaks that pass, unless one break more saves more
     than ``BREAK_SAVES`` (15 %) of the job's time, laser and manual steps together (see
@@ -28,6 +30,9 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
     notes that feeding sheets in one by one is faster, as each cut goes through fewer
     sheets, but every break costs the operator steps. ``extras["stage_options"]`` lists
     every plan tried, with its times."""
+    from .order.ordering import check_order
+
+    check_order(order)  # before the work, not after it
     maps = stack.sheet_maps()
     process, material_name, machine_name, allow_subkerf = _settings(material, machine, maps[-1].thickness)
     bodies = {b.name: list(b.parts) for b in stack.bodies}
@@ -35,7 +40,7 @@ def compile_stack(stack, material=None, machine=None, stages="auto", **options) 
         check_connected(maps, bodies, process, stack.parts, stack.weld_sites())
         subkerf = check_subkerf(maps, bodies, process, stack.tolerance, allow=allow_subkerf)  # warnings if allowed
         requests = stack.weld_requests(process)
-    context = (stack, maps, bodies, process, material_name, machine_name, subkerf, requests)
+    context = (stack, maps, bodies, process, material_name, machine_name, subkerf, requests, order)
     if stages == "auto":
         return _weighed(context, options)
     if stages != "fastest":
@@ -153,7 +158,7 @@ def _option(job: Job, t, chosen: bool) -> dict:
 
 def _compiled(context, stages, options) -> Job:
     """The rest of compile_stack for one choice of stages."""
-    stack, maps, bodies, process, material_name, machine_name, subkerf, requests = context
+    stack, maps, bodies, process, material_name, machine_name, subkerf, requests, order = context
     with step(f"planning stages of {len(maps)} sheets"):
         ops, stage_list, warnings = plan(maps, process, stages=stages, requests=requests, **options)
         note(f"{len(ops)} ops in {len(stage_list)} stage{'s' if len(stage_list) != 1 else ''}")
@@ -169,17 +174,18 @@ def _compiled(context, stages, options) -> Job:
         provenance=provenance(),
     )
     job.warnings = subkerf + warnings
-    job.optimise()  # paths ordered inside every pen, doubled cuts merged (stackcad.job.order)
+    job.optimise(order)  # paths ordered inside every pen, doubled cuts merged (stackcad.job.order)
     if requests:
-        job.extras = {**job.extras, "weld_requests": [_delivered(job, r) for r in requests]}
+        fused = fused_edges(job)  # once for every request
+        job.extras = {**job.extras, "weld_requests": [_delivered(job, r, fused) for r in requests]}
     return job
 
 
-def _delivered(job: Job, request) -> dict:
+def _delivered(job: Job, request, fused: list) -> dict:
     """A ``stack.weld(..., strength=)`` request, asked against delivered (``extras``)."""
     p = job.process
     per_mm = p.weld_strength_kpa * p.joint_width * 1e-3
-    mm = weld_length_in(job, request.region, request.interface)
+    mm = weld_length_in(job, request.region, request.interface, fused)
     return {
         "parts": list(request.parts),
         "sheets": [request.interface, request.interface + 1],
