@@ -29,7 +29,7 @@ def depth(job, op) -> float:
 
 
 def test_ten_sheets_of_3_mm_are_cut_in_stages_within_24_mm():
-    job = tower(10).compile(machine="lightburn-co2")  # mm/s: every pen at its energy
+    job = tower(10).compile(machine="lightburn-co2", stages="fewest")  # mm/s: every pen at its energy
     assert job.verify().ok
     assert len(job.stages) >= 2
     deepest = max(depth(job, op) for op in job.ops if op.kind in ("cut", "weld"))
@@ -40,9 +40,9 @@ def test_ten_sheets_of_3_mm_are_cut_in_stages_within_24_mm():
 def test_eight_sheets_of_3_mm_fit_one_stage():
     """24 mm is the limit, so they fit; the ULS profile's slowest speed step cannot cut them
     at the energy the model asks in one pass (its max_passes is 1), a mm/s machine can."""
-    job = tower(8).compile(machine="lightburn-co2")
+    job = tower(8).compile(machine="lightburn-co2", stages="fewest")
     assert len(job.stages) == 1 and job.verify().ok
-    uls = tower(8).compile()
+    uls = tower(8).compile(stages="fewest")
     assert len(uls.stages) == 1 and uls.simulate().ok
     assert any(p.kind == "energy mismatch" for p in uls.verify().errors)
 

@@ -8,6 +8,7 @@ design runs every circle the other way round, so a fixed "left" lands on the oth
 from __future__ import annotations
 
 import dataclasses
+import os
 import runpy
 from pathlib import Path
 
@@ -80,25 +81,48 @@ def _transform(maps: list[SheetMap], turn: int, mirror: bool) -> list[SheetMap]:
 
 
 ORIENTATIONS = [(turn, mirror) for mirror in (False, True) for turn in range(4)]
+SAMPLED = [(1, False), (0, True), (3, True)]
+"""Besides the design as drawn: the two generators of the square's symmetries (a quarter
+turn, a mirror) and one composite. Every orientation for the scissors, or for all with
+``STACKCAD_FULL_SWEEP=1``: each orientation of the pinball or the horse is a whole plan."""
+FULL = os.environ.get("STACKCAD_FULL_SWEEP") == "1"
+TURNED = [
+    (name, turn, mirror)
+    for name in ("scissors", "pinball", "robot", "horse")
+    for turn, mirror in ORIENTATIONS[1:]
+    if FULL or name == "scissors" or (turn, mirror) in SAMPLED
+]
+
+
+_PLANNED: dict[tuple[str, int, bool], tuple[list[str], float]] = {}
+
+
+def _planned(job: Job, turn: int, mirror: bool) -> tuple[list[str], float]:
+    """The op kinds and the laser time of ``job``'s design planned anew turned and mirrored
+    (once per test process: the design as drawn is every test's reference)."""
+    key = (job.name, turn, mirror)
+    if key not in _PLANNED:
+        _PLANNED[key] = _plan_turned(job, turn, mirror)
+    return _PLANNED[key]
+
+
+def _plan_turned(job: Job, turn: int, mirror: bool) -> tuple[list[str], float]:
+    where = f"{job.name} turned {90 * turn} degrees{', mirrored' if mirror else ''}"
+    maps = _transform(job.sheet_maps, turn, mirror)
+    ops, stages, _ = plan(maps, job.process)
+    outcome = simulate(maps, ops, stages, job.process)
+    assert outcome.ok, f"{where}: {outcome.summary()}"
+    turned = Job(job.name, maps, job.bodies, stages, ops, job.process, job.material, job.machine).optimise()
+    return sorted(op.kind for op in ops), turned.estimate()
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["scissors", "pinball", "robot", "horse"])
-def test_mirrored_and_turned_designs_plan_the_same(jobs, name):
-    job = jobs[name]
-    counts = seconds = None
-    for turn, mirror in ORIENTATIONS:
-        where = f"{name} turned {90 * turn} degrees{', mirrored' if mirror else ''}"
-        maps = _transform(job.sheet_maps, turn, mirror)
-        ops, stages, _ = plan(maps, job.process)
-        outcome = simulate(maps, ops, stages, job.process)
-        assert outcome.ok, f"{where}: {outcome.summary()}"
-        kinds = sorted(op.kind for op in ops)
-        assert counts is None or kinds == counts, f"{where}: {kinds} != {counts}"
-        turned = Job(name, maps, job.bodies, stages, ops, job.process, job.material, job.machine).optimise()
-        t = turned.estimate()
-        assert seconds is None or t == pytest.approx(seconds, rel=0.01), f"{where}: {t:.1f} s, not {seconds:.1f} s"
-        counts, seconds = kinds, t
+@pytest.mark.parametrize("name, turn, mirror", TURNED)
+def test_mirrored_and_turned_designs_plan_the_same(jobs, name, turn, mirror):
+    counts, seconds = _planned(jobs[name], 0, False)
+    kinds, t = _planned(jobs[name], turn, mirror)
+    assert kinds == counts, f"{kinds} != {counts}"
+    assert t == pytest.approx(seconds, rel=0.01), f"{t:.1f} s, not {seconds:.1f} s"
 
 
 def _tab_beside_a_heal(gap: float):

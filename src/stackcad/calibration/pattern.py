@@ -243,7 +243,8 @@ def pattern(
             stack.extrude(bd.Pos(*c) * bd.Rectangle(square, square), sheets=(top - height + 1, top), name=label)
             stack.extrude(bd.Pos(*c) * bd.Rectangle(base, base), sheets=top - height, name=f"{label}-base")
             layout.append((height, j, c))
-    job = stack.compile(material=mat_ref, machine=mach_ref)
+    # fewest stages: a square of height h is welded through h sheets, as laid out
+    job = stack.compile(material=mat_ref, machine=mach_ref, stages="fewest")
     if abs(job.process.weld_depth - depth) > 1e-12:
         raise CalibrationError(
             f"the job was planned with weld depth {job.process.weld_depth:g}, not the profile's {depth:g}: a stackcad bug"

@@ -75,8 +75,9 @@ def _model_options(f, many: bool = False):
         "--machine", default=None, help="Machine profile name or TOML path (build: several, comma-separated)."
     )(f)
     f = click.option(
-        "--stages", default="auto", type=click.Choice(["auto", "fastest", "incremental"]), show_default=True,
-        help="Staging: fewest stage breaks, the least laser time and manual steps, or one sheet per stage."
+        "--stages", default="auto", type=click.Choice(["auto", "fewest", "fastest", "incremental"]), show_default=True,
+        help="Staging: fewest stage breaks (auto: one more where it saves over 15 % of the job's time), "
+        "the least laser time and manual steps, or one sheet per stage."
     )(f)
     f = click.option(
         "--order", default="auto", type=click.Choice(["auto", "fast", "thorough"]), show_default=True,

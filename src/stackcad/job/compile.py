@@ -43,6 +43,8 @@ def compile_stack(stack, material=None, machine=None, stages="auto", order="auto
     context = (stack, maps, bodies, process, material_name, machine_name, subkerf, requests, order)
     if stages == "auto":
         return _weighed(context, options)
+    if stages == "fewest":
+        return _compiled(context, "auto", options)
     if stages != "fastest":
         return _compiled(context, stages, options)
     return _fastest(context, options)

@@ -528,7 +528,8 @@ class Stack:
     ):
         """Plan the laser job for this stack; see ``stackcad.job.compile.compile_stack``.
 
-        ``stages``: "auto" (fewest stage breaks that pass), "fastest" (the least laser time
+        ``stages``: "auto" (fewest stage breaks that pass, or one more where it saves over 15 %
+        of the job's time), "fewest" (the fewest breaks, unweighed), "fastest" (the least laser time
         and manual steps, any number of breaks), "incremental" (one sheet per stage), or
         the sheets each stage adds (``[[0, 1], [2]]``).
         ``order``: how hard the path order searches: "fast" (greedy tour and local search, a

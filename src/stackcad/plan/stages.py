@@ -38,7 +38,7 @@ def plan(
     elif isinstance(stages, (list, tuple)):
         breaks = _breaks_from(stages, n)
     else:
-        raise PlanError(f"stages must be 'auto', 'fastest', 'incremental' or a list of sheet groups, got {stages!r}")
+        raise PlanError(f"stages must be 'auto', 'fewest', 'fastest', 'incremental' or a list of sheet groups, got {stages!r}")
     fixed = stages != "auto"
     reasons: dict[int, str] = {}
     deep: dict[int, str] = {}
