@@ -22,12 +22,15 @@ import time
 
 from common import EXAMPLES, campus, table
 
-COMPILE = 4.0
-"""Most the campus's compile may take, as a multiple of build123d's section of the same solids
-(2.6 on 2026-12-22; 4.2 when PyVRP's tours first ran in every compile)."""
-EXAMPLES_MEAN = 15.0
-"""Most the examples' geometric mean of that ratio may be (9 on 2026-12-22: a few solids
-take build123d milliseconds to section, while compile's checks cost a fixed few tenths)."""
+COMPILE = 24.0
+"""Most the campus's compile may take, as a multiple of build123d's section of the same solids.
+16.4 on 2026-12-22 with ``stages="auto"`` weighing a stage break (three whole plans: the
+fewest stages' compile alone is 4.0); 2.6 before the weighing, 4.2 when PyVRP's tours
+first ran in every compile."""
+EXAMPLES_MEAN = 55.0
+"""Most the examples' geometric mean of that ratio may be (39 on 2026-12-22 with the weighed
+stage break and the heal and sliver checks, 9 before them: a few solids take build123d
+milliseconds to section, while compile's plans cost a fixed second or so)."""
 TRAVEL = 2.5
 """Most the travel may be, as a multiple of the lower bound the report prints."""
 JOB_TIME = 1.8

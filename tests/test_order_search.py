@@ -57,9 +57,14 @@ def test_auto_runs_the_thorough_search_only_where_travel_is_worth_it(monkeypatch
     monkeypatch.setattr(ordering, "AUTO_SHARE", 1.0)  # travel is never all of a job
     assert ordering.optimise(copy.deepcopy(job)).extras["order"]["search"] == "fast" and not calls
     monkeypatch.setattr(ordering, "AUTO_SHARE", 0.0)  # any travel above the bound is worth it
-    auto, thorough = ordering.optimise(copy.deepcopy(job)), ordered("thorough")
-    assert calls and auto.extras["order"] == thorough.extras["order"]
+    auto, fast = ordering.optimise(copy.deepcopy(job)), ordered("fast")
+    # the thorough search, started from the fast order; the travel saved is the planner's
+    thorough = ordering.order_ops(copy.deepcopy(fast), thorough=True)
+    assert calls and auto.extras["order"]["search"] == "thorough"
     assert [op.to_dict() for op in auto.ops] == [op.to_dict() for op in thorough.ops]
+    assert auto.extras["order"]["travel_after_mm"] == round(thorough.travel_after, 1)
+    assert auto.extras["order"]["travel_before_mm"] == fast.extras["order"]["travel_before_mm"]
+    assert auto.extras["time"]["seconds"] < fast.extras["time"]["seconds"]
 
 
 def test_an_unknown_order_is_refused_before_compiling():

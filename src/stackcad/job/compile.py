@@ -12,6 +12,7 @@ from ..plan import check_connected, plan
 from ..plan.checks import check_subkerf
 from ..process.progress import note, step
 from .job import Job
+from .order.ordering import escalated
 from .provenance import provenance
 from .report import fused_edges, weld_length_in
 
@@ -63,11 +64,13 @@ path: elsewhere no break could save ``BREAK_SAVES``, and each try is a whole pla
 def _weighed(context, options) -> Job:
     """``stages="auto"``: the fewest stage breaks that pass, or one break more where that saves
     more than ``BREAK_SAVES`` of the job's time; ``extras["stage_options"]`` lists both."""
-    n = len(context[1])
+    n, order = len(context[1]), context[-1]
+    if order == "auto":  # the thorough search only for the plan chosen
+        context = (*context[:-1], "fast")
     fewest = _compiled(context, "auto", options)
     sheets = _break_candidates(fewest)
     if not sheets:
-        return fewest
+        return escalated(fewest) if order == "auto" else fewest
     tried = [(fewest, fewest.timing())]
     for sheet in sheets:
         try:
@@ -78,6 +81,8 @@ def _weighed(context, options) -> Job:
     best, t = min(tried, key=lambda jt: jt[1].all_seconds)
     if t.all_seconds >= (1 - BREAK_SAVES) * tried[0][1].all_seconds:
         best = fewest
+    if order == "auto" and escalated(best).extras["order"]["search"] == "thorough":
+        tried = [(job, best.timing() if job is best else t) for job, t in tried]  # its time as ordered
     best.extras = {**best.extras, "stage_options": [_option(job, t, job is best) for job, t in tried]}
     return best
 

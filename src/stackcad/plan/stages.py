@@ -107,17 +107,30 @@ def _without_idle_releases(maps, ops: list[Op], stages: list[Stage], process: Pr
     path's junction ends is more than it is: a release whose side joins only surplus, or
     only one body, along its parent (read a kerf off it, at every interface it releases) is
     dropped if the job still passes without it (one body's sheets fused together is a weld,
-    and the release would trim them)."""
+    and the release would trim them). The candidates are dropped together where the job
+    passes without them all (on every example it does: one simulation), else each half in
+    turn, down to single releases."""
     by_id = {op.id: op for op in ops}
     top = {s.index: s.top for s in stages}
-    for release in [op for op in ops if op.kind == "release"]:
-        parent = by_id.get(release.parent)
-        if parent is None or not _joins_only_surplus(maps, parent, release, top[release.stage], process.kerf):
-            continue
-        trial = [op for op in ops if op is not release]
+    idle = [
+        op for op in ops
+        if op.kind == "release" and op.parent in by_id
+        and _joins_only_surplus(maps, by_id[op.parent], op, top[op.stage], process.kerf)
+    ]
+
+    def drop(group: list[Op]) -> None:
+        nonlocal ops, outcome
+        ids = {id(op) for op in group}
+        trial = [op for op in ops if id(op) not in ids]
         result = simulate(maps, trial, stages, process)
         if result.ok:
             ops, outcome = trial, result
+        elif len(group) > 1:
+            drop(group[: len(group) // 2])
+            drop(group[len(group) // 2 :])
+
+    if idle:
+        drop(idle)
     return ops, outcome
 
 

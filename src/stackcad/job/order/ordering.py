@@ -82,20 +82,30 @@ def optimise(job: "Job", order: str = "auto") -> "Job":
         log.warning("paths not ordered: %s", e)
         return job
     job.ops = result.ops
+    job.extras = {**job.extras, "order": result.to_dict(), "time": job_time(job).to_dict()}
+    return escalated(job) if order == "auto" else job
+
+
+def escalated(job: "Job") -> "Job":
+    """``order="auto"`` for a job ordered fast (by ``optimise``): the thorough search, from
+    that order, where the travel still to save is worth more than ``AUTO_SHARE`` of the
+    laser time; the faster job is kept. ``extras["order"]`` keeps the fast order's merges
+    and its travel before (the planner's order)."""
+    from ..timing import job_time
+
     t = job_time(job)
-    if order == "auto" and t.total.travel - t.total.bound_travel > AUTO_SHARE * t.total.seconds:
-        fast = result
+    if t.total.travel - t.total.bound_travel <= AUTO_SHARE * t.total.seconds:
+        return job
+    ops = job.ops
+    result = order_ops(job, thorough=True)
+    job.ops = result.ops
+    thorough = job_time(job)
+    if thorough.total.seconds < t.total.seconds - 1e-9:
+        order = {**job.extras["order"], "travel_after_mm": round(result.travel_after, 1), "search": "thorough"}
+        job.extras = {**job.extras, "order": order, "time": thorough.to_dict()}
+    else:  # the bound's slack, not the order, was most of what looked left to save
+        log.info("path order: the thorough search found no faster job")
         job.ops = ops
-        result = order_ops(job, thorough=True)
-        job.ops = result.ops
-        thorough = job_time(job)
-        if thorough.total.seconds < t.total.seconds - 1e-9:
-            t = thorough
-        else:  # the bound's slack, not the order, was most of what looked left to save
-            log.info("path order: the thorough search found no faster job")
-            result = fast
-            job.ops = result.ops
-    job.extras = {**job.extras, "order": result.to_dict(), "time": t.to_dict()}
     return job
 
 
