@@ -63,10 +63,11 @@ master example and the tests' models, `tests/test_every_op_needed.py` over a few
 A lid laid in a later stage is welded along its own outline where it lies over walls cut
 before (no inset ring and no heal), and every release's sliver is at most a kerf wide, dented
 into the sharp inside corners an offset cannot follow, so that it evaporates; verify refuses a
-release whose sliver is wider. The pinball, the campus, the robot and the air hockey table
-cut their lowest sheet in a stage of its own: one stage would do, but the break spares most
-releases and saves more than 15 % of the job's time for one more operator step (`"auto"`
-weighs it; the report lists both plans)."""
+release whose sliver is wider. The campus and the air hockey table would pass in one stage,
+but a break spares most of their releases: the campus cuts sheets 0-1 before 2-3 (8:23 in
+all, laser and manual steps, against 14:28 in one stage), the air hockey table its sheet 0
+alone (6:29 against 8:33), each for one more operator step; `"auto"` takes a break that
+saves more than 15 % of the job's time, and the report lists the plans it weighed."""
 
 
 def build(name: str):

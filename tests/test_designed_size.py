@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 
 import pytest
@@ -133,9 +134,11 @@ def test_the_scissors_top_blade_keeps_its_size_when_the_bottom_blade_is_cut_firs
     from conftest import example
 
     stack = example("scissors").stack
-    (warned,) = {p.bodies for p in _undersize(example("scissors").outcome)}
-    assert warned == ("top_blade",)
-    # one stage per sheet: [[0], [1, 2]] would heal the axle's cut in the cover across the gap
-    # its release doubles, which the default profile does not allow
-    outcome = stack.compile(stages="incremental").verify()
+    warnings = _undersize(example("scissors").outcome)
+    assert {p.bodies for p in warnings} == {("top_blade",)}
+    # the advice keeps the cover's own break: [[0], [1, 2]] would heal the axle's cut in the
+    # cover across the gap its release doubles, which the default profile does not allow
+    (advice,) = {re.search(r"compile\(stages=(\[.*?\]\])\)", p.message).group(1) for p in warnings}
+    assert advice == "[[0], [1], [2]]"
+    outcome = stack.compile(stages=json.loads(advice)).verify()
     assert outcome.ok and not _undersize(outcome)

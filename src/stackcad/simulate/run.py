@@ -71,7 +71,7 @@ def simulate(
                 lifted.append(Lifted(stage.index, piece, tuple(sorted(under))))
     part = Partition(machine, design, stages[-1].sheets)
     problems += Judge(part, machine, design).problems()
-    problems += trims(machine, sheet_maps)
+    problems += trims(machine, sheet_maps, frozenset(s.top for s in stages[:-1]))
     return Outcome(part.pieces, problems, lifted, machine)
 
 

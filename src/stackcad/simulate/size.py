@@ -28,8 +28,9 @@ TOLERANCE = 0.05
 """Trims shallower than this (mm) are within the machine's own repeatability: not reported."""
 
 
-def trims(machine: Machine, sheet_maps: list[SheetMap]) -> list[Problem]:
-    """One warning per (release, sheet, body) whose evaporated sliver is a body's material."""
+def trims(machine: Machine, sheet_maps: list[SheetMap], breaks: frozenset[int] = frozenset()) -> list[Problem]:
+    """One warning per (release, sheet, body) whose evaporated sliver is a body's material;
+    ``breaks``: the sheets the job's stages end with, which the advice keeps."""
     maps = {m.index: m for m in sheet_maps}
     half = machine.process.kerf / 2
     reach = machine.process.release_offset + 2 * half + TOLERANCE
@@ -47,7 +48,7 @@ def trims(machine: Machine, sheet_maps: list[SheetMap]) -> list[Problem]:
                 line = along(line, parent.line)
             trimmed = _trimmed(line, op.side, half, sheet_map, healed, reach, outlines)
             for body, (depth, length, where) in sorted(trimmed.items()):
-                found.append(_problem(op, machine.ran.get(op.parent), sheet, len(maps), body, depth, length, where))
+                found.append(_problem(op, machine.ran.get(op.parent), sheet, len(maps), breaks, body, depth, length, where))
     return found
 
 
@@ -117,8 +118,10 @@ def _from_lowest(line: LineString) -> LineString:
     return LineString(np.vstack([ring[i:], ring[:i], ring[i : i + 1]]))
 
 
-def _problem(op: Op, parent: Op | None, sheet: int, sheets: int, body: str, depth: float, length: float, where: Point):
+def _problem(op: Op, parent: Op | None, sheet: int, sheets: int, breaks, body: str, depth: float, length: float, where: Point):
     what = f"{parent.kind} {parent.id}" if parent is not None else f"op {op.parent}"
+    tops = sorted(set(breaks) | {sheet - 1}) + [sheets - 1]  # the job's breaks, and one under the sheet
+    stages = [list(range(lo + 1, top + 1)) for lo, top in zip([-1] + tops, tops)]
     return Problem(
         UNDERSIZE,
         "warning",
@@ -129,5 +132,5 @@ def _problem(op: Op, parent: Op | None, sheet: int, sheets: int, body: str, dept
         f"{length:.0f} mm near {fmt_point(where.x, where.y)}: release {op.id} frees it from what {what} fused "
         f"to it, and trims it; to keep it at size, let its outline differ from the part under it by at least "
         f"a kerf there, or cut the sheets under it in an earlier stage (end a stage with sheet {sheet - 1}: "
-        f"compile(stages={[list(range(sheet)), list(range(sheet, sheets))]}), or --stages incremental)",
+        f"compile(stages={stages}), or --stages incremental)",
     )
