@@ -178,16 +178,46 @@ class _Timed:
         return SimpleNamespace(all_seconds=self.seconds, total=SimpleNamespace(seconds=self.seconds), manual_steps=0)
 
 
-def _stub(monkeypatch, times: dict):
+def _stub(monkeypatch, times: dict, estimates: dict | None = None):
+    """compile's weighing over stand-in plans: ``times`` per stages planned, ``estimates``
+    per stages estimated (default: every break estimated at no time, so each is planned)."""
     import stackcad.job.compile as compile_module
+
+    planned = []
 
     def compiled(context, stages, options):
         key = "auto" if stages == "auto" else repr(stages)
+        planned.append(key)
         groups, seconds = times[key]
         return _Timed(groups, seconds)
 
+    def estimated(fewest, t0, breaks):
+        groups = compile_module._groups(breaks, len(fewest.sheet_maps))
+        seconds = (estimates or {}).get(repr(groups), 0.0)
+        return compile_module._Estimate(seconds, 1, seconds)
+
     monkeypatch.setattr(compile_module, "_compiled", compiled)
+    monkeypatch.setattr(compile_module, "_estimated", estimated)
+    compile_module.planned = planned
     return compile_module
+
+
+def test_auto_plans_only_the_breaks_whose_estimate_could_pay(monkeypatch):
+    """A break estimated to save under 10 % is listed, estimated, and not planned; of the
+    rest, the most promising is planned first, and one estimated well above it is not."""
+    cm = _stub(
+        monkeypatch,
+        {"auto": ([[0, 1, 2, 3]], 100.0), "[[0, 1], [2, 3]]": ([[0, 1], [2, 3]], 60.0)},
+        {"[[0], [1, 2, 3]]": 92.0, "[[0, 1], [2, 3]]": 58.0, "[[0, 1, 2], [3]]": 70.0},
+    )
+    monkeypatch.setattr(cm, "_break_candidates", lambda job: [0, 1, 2])
+    job = cm._weighed((None, [None] * 4), {})
+    assert [s.top for s in job.stages] == [1, 3]
+    assert cm.planned == ["auto", "[[0, 1], [2, 3]]"]
+    options = {repr(o["stages"]): o for o in job.extras["stage_options"]}
+    assert options["[[0, 1], [2, 3]]"]["chosen"] and not options["[[0, 1], [2, 3]]"].get("estimated")
+    assert options["[[0], [1, 2, 3]]"]["estimated"] and options["[[0], [1, 2, 3]]"]["total_seconds"] == 92.0
+    assert options["[[0, 1, 2], [3]]"]["estimated"]  # 70 s: more than 5 s above the 60 s planned
 
 
 def test_auto_takes_a_break_that_saves_over_15_percent(monkeypatch):

@@ -3,14 +3,18 @@ and stages, and the paths are ordered inside every pen."""
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
 
 from ..errors import PlanError, ProfileError
-from ..machine.profiles import Material, load_machine, load_material, material_for
+from ..machine.profiles import Material, as_machine, as_material, load_machine, load_material, material_for
 from ..plan import check_connected, plan
 from ..plan.checks import check_subkerf
 from ..process.progress import note, step
+from ..process.ops import Stage
+from .bound import design_bound
 from .job import Job
 from .order.ordering import escalated
 from .provenance import provenance
@@ -61,9 +65,19 @@ can spare (the cuts below it then fuse nothing above), are at least this share o
 path: elsewhere no break could save ``BREAK_SAVES``, and each try is a whole plan."""
 
 
+ESTIMATE_MARGIN = 0.05
+"""Share of the fewest stages' time by which a break plan has come out faster than its
+estimate (``_estimated``) at most: 0.03 over the examples and the generated campuses
+(campus100), where the estimate was up to 0.13 too hopeful. A break is planned only where
+its estimate saves more than ``BREAK_SAVES`` less this, and could beat the best plan yet."""
+
+
 def _weighed(context, options) -> Job:
     """``stages="auto"``: the fewest stage breaks that pass, or one break more where that saves
-    more than ``BREAK_SAVES`` of the job's time; ``extras["stage_options"]`` lists both."""
+    more than ``BREAK_SAVES`` of the job's time; ``extras["stage_options"]`` lists the plans
+    weighed. Each break is estimated first (``_estimated``), and planned, most promising
+    first, only while its estimate could pass the bar and beat the best plan yet: each plan
+    is a whole compile."""
     n, order = len(context[1]), context[-1]
     if order == "auto":  # the thorough search only for the plan chosen
         context = (*context[:-1], "fast")
@@ -71,20 +85,66 @@ def _weighed(context, options) -> Job:
     sheets = _break_candidates(fewest)
     if not sheets:
         return escalated(fewest) if order == "auto" else fewest
-    tried = [(fewest, fewest.timing())]
-    for sheet in sheets:
+    t0 = fewest.timing()
+    tried, guessed = [(fewest, t0)], []
+    margin = ESTIMATE_MARGIN * t0.all_seconds
+    for estimate, sheet in sorted((_estimated(fewest, t0, _breaks(fewest) | {s}), s) for s in sheets):
+        groups = _groups(_breaks(fewest) | {sheet}, n)
+        best_yet = min(t.all_seconds for _, t in tried)
+        if estimate.all_seconds >= min((1 - BREAK_SAVES) * t0.all_seconds + margin, best_yet + margin):
+            guessed.append(_guess(groups, estimate))
+            continue
         try:
-            job = _compiled(context, _groups(_breaks(fewest) | {sheet}, n), options)
+            job = _compiled(context, groups, options)
         except PlanError:
             continue
         tried.append((job, job.timing()))
     best, t = min(tried, key=lambda jt: jt[1].all_seconds)
-    if t.all_seconds >= (1 - BREAK_SAVES) * tried[0][1].all_seconds:
+    if t.all_seconds >= (1 - BREAK_SAVES) * t0.all_seconds:
         best = fewest
     if order == "auto" and escalated(best).extras["order"]["search"] == "thorough":
         tried = [(job, best.timing() if job is best else t) for job, t in tried]  # its time as ordered
-    best.extras = {**best.extras, "stage_options": [_option(job, t, job is best) for job, t in tried]}
+    weighed = [_option(job, t, job is best) for job, t in tried] + guessed
+    best.extras = {**best.extras, "stage_options": weighed}
     return best
+
+
+@dataclass(frozen=True)
+class _Estimate:
+    """A break plan's time guessed from the design's bound, not planned (``_estimated``)."""
+
+    laser_seconds: float
+    manual_steps: int
+    all_seconds: float
+
+    def __lt__(self, other: "_Estimate") -> bool:
+        return self.all_seconds < other.all_seconds
+
+
+def _estimated(fewest: Job, t0, breaks: set[int]) -> _Estimate:
+    """The time of a plan with stages ending at ``breaks``, guessed without planning it: its
+    design's bound (``stackcad.job.bound``) at the fewest stages' laser time over their bound, and
+    one operator step more than they take. Measured against the plans: within 0.03 of the
+    fewest stages' time where too gloomy, up to 0.13 too hopeful (``ESTIMATE_MARGIN``)."""
+    n = len(fewest.sheet_maps)
+    stages = [Stage(i, list(range(top + 1))) for i, top in enumerate(sorted(breaks) + [n - 1])]
+    probe = dataclasses.replace(fewest, stages=stages, ops=[])
+    bound = design_bound(probe, as_machine(None, fewest.machine), as_material(None, fewest.material)).seconds
+    laser = bound * t0.total.seconds / t0.design.seconds if t0.design.seconds > 0 else t0.total.seconds
+    steps = t0.manual_steps + 1
+    return _Estimate(laser, steps, laser + steps * t0.step_seconds)
+
+
+def _guess(groups: list[list[int]], e: _Estimate) -> dict:
+    """An ``extras["stage_options"]`` entry for a plan estimated, not planned."""
+    return {
+        "stages": groups,
+        "laser_seconds": round(e.laser_seconds, 1),
+        "manual_steps": e.manual_steps,
+        "total_seconds": round(e.all_seconds, 1),
+        "chosen": False,
+        "estimated": True,
+    }
 
 
 def _break_candidates(job: Job) -> list[int]:

@@ -300,14 +300,14 @@ def time_lines(job) -> list[str]:
 
 
 def _stage_option_lines(job) -> list[str]:
-    """``compile(stages="fastest")``: what each plan tried costs (``extras["stage_options"]``)."""
+    """``compile(stages="fastest")`` and ``"auto"``: what each plan weighed costs (``extras["stage_options"]``)."""
     options = job.extras.get("stage_options")
     if not options:
         return []
     lines = ["stage plans tried (laser time + manual steps; \"auto\" takes a break that saves over 15 %):"]
     for o in options:
         groups = " | ".join(",".join(str(s) for s in g) for g in o["stages"])
-        mark = "  <- chosen" if o["chosen"] else ""
+        mark = "  <- chosen" if o["chosen"] else "  (estimated, not planned)" if o.get("estimated") else ""
         lines.append(
             f"  sheets {groups}: {o['laser_seconds']:.0f} s laser + {o['manual_steps']} steps = "
             f"{o['total_seconds']:.0f} s{mark}"
