@@ -81,9 +81,9 @@ def _transform(maps: list[SheetMap], turn: int, mirror: bool) -> list[SheetMap]:
 
 
 ORIENTATIONS = [(turn, mirror) for mirror in (False, True) for turn in range(4)]
-SAMPLED = [(1, False), (0, True), (3, True)]
+SAMPLED = [(1, False), (0, True)]
 """Besides the design as drawn: the two generators of the square's symmetries (a quarter
-turn, a mirror) and one composite. Every orientation for the scissors, or for all with
+turn, a mirror). Every orientation for the scissors, or for all with
 ``STACKCAD_FULL_SWEEP=1``: each orientation of the pinball or the horse is a whole plan."""
 FULL = os.environ.get("STACKCAD_FULL_SWEEP") == "1"
 TURNED = [
