@@ -116,6 +116,9 @@ def test_a_huge_page_is_no_bed(tmp_path):
 def test_file_size_limit(tmp_path):
     path = svg(tmp_path, SQUARE + "<!--" + "x" * 2_100_000 + "-->")
     refused(DrawingError, lambda: import_svg(path, limits={"file_mb": 2}), "d.svg: 2.1 MB", *how("file_mb", 3))
+    step = tmp_path / "d.step"
+    step.write_text("ISO-10303-21;\n/*" + "x" * 2_100_000 + "*/\nEND-ISO-10303-21;\n")
+    refused(DrawingError, lambda: import_step(step, limits={"file_mb": 2}), "d.step: 2.1 MB", *how("file_mb", 3))
 
 
 # -- DXF ------------------------------------------------------------------------------------

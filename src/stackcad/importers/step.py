@@ -24,7 +24,7 @@ from .shapes import MARGIN, part_names, work_area
 
 
 def import_step(path, stack=None, thickness: float | None = None, *, name: str | None = None, margin: float = MARGIN,
-                fit: str | None = None):
+                fit: str | None = None, limits: dict | None = None):
     """Read a STEP assembly into a Stack (made, or ``stack`` added to), and return it.
 
     Args:
@@ -40,6 +40,8 @@ def import_step(path, stack=None, thickness: float | None = None, *, name: str |
             "mid", "inside" or "outside", as ``Stack.add(fit=)``; with ``thickness``, the
             assembly's height need not be a whole number of sheets. Defaults to None:
             such solids are refused.
+        limits: input limits raised for this file, e.g. ``{"file_mb": 500}``
+            (``stackcad.process.limits``). Defaults to None: the limits in force.
 
     Raises:
         DrawingError: the file cannot be read or holds no solids; StackError subclasses
@@ -53,7 +55,7 @@ def import_step(path, stack=None, thickness: float | None = None, *, name: str |
     file = path.name
     if not path.is_file():
         raise DrawingError(f"{path}: no such file")
-    shape = read_step(path)
+    shape = read_step(path, limits)
     leaves = _leaves(shape)
     if not leaves:
         raise DrawingError(f"{file}: no solids in the file: export the parts as solids, not surfaces or meshes")
