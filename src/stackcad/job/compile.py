@@ -88,7 +88,8 @@ def _weighed(context, options) -> Job:
     t0 = fewest.timing()
     tried, guessed = [(fewest, t0)], []
     margin = ESTIMATE_MARGIN * t0.all_seconds
-    for estimate, sheet in sorted((_estimated(fewest, t0, _breaks(fewest) | {s}), s) for s in sheets):
+    estimates = [(_estimated(fewest, t0, _breaks(fewest) | {s}), s) for s in sheets]
+    for estimate, sheet in sorted(estimates, key=lambda es: es[0].all_seconds):
         groups = _groups(_breaks(fewest) | {sheet}, n)
         best_yet = min(t.all_seconds for _, t in tried)
         if estimate.all_seconds >= min((1 - BREAK_SAVES) * t0.all_seconds + margin, best_yet + margin):
@@ -116,9 +117,6 @@ class _Estimate:
     laser_seconds: float
     manual_steps: int
     all_seconds: float
-
-    def __lt__(self, other: "_Estimate") -> bool:
-        return self.all_seconds < other.all_seconds
 
 
 def _estimated(fewest: Job, t0, breaks: set[int]) -> _Estimate:
