@@ -69,3 +69,16 @@ def test_stages_fastest_from_the_command_line(tmp_path):
     (chosen,) = [o for o in options if o["chosen"]]
     assert chosen["total_seconds"] == min(o["total_seconds"] for o in options)
     assert len(job["stages"]) == len(chosen["stages"]) and len(options) > 1
+
+
+def test_build_with_stages_fewest_weighs_no_break(tmp_path):
+    """--stages fewest: the air hockey table in one stage (auto cuts its sheet 0 first), no
+    plans weighed."""
+    import json
+
+    model = Path(__file__).resolve().parents[1] / "examples" / "air_hockey.py"
+    result = CliRunner().invoke(main, ["build", str(model), "--stages", "fewest", "-o", str(tmp_path / "out")])
+    assert result.exit_code == EXIT_OK, result.output
+    assert "stage plans tried" not in result.output and "verify: ok" in result.output
+    job = json.loads((tmp_path / "out" / "job.json").read_text())
+    assert len(job["stages"]) == 1 and "stage_options" not in job["extras"]

@@ -102,8 +102,8 @@ def _weighed(context, options) -> Job:
         tried.append((job, job.timing()))
     best, t = min(tried, key=lambda jt: jt[1].all_seconds)
     if t.all_seconds >= (1 - BREAK_SAVES) * t0.all_seconds:
-        best = fewest
-    if order == "auto" and escalated(best).extras["order"]["search"] == "thorough":
+        best, t = fewest, t0
+    if order == "auto" and escalated(best, t).extras["order"]["search"] == "thorough":
         tried = [(job, best.timing() if job is best else t) for job, t in tried]  # its time as ordered
     weighed = [_option(job, t, job is best) for job, t in tried] + guessed
     best.extras = {**best.extras, "stage_options": weighed}

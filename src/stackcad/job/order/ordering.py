@@ -82,18 +82,19 @@ def optimise(job: "Job", order: str = "auto") -> "Job":
         log.warning("paths not ordered: %s", e)
         return job
     job.ops = result.ops
-    job.extras = {**job.extras, "order": result.to_dict(), "time": job_time(job).to_dict()}
-    return escalated(job) if order == "auto" else job
+    t = job_time(job)
+    job.extras = {**job.extras, "order": result.to_dict(), "time": t.to_dict()}
+    return escalated(job, t) if order == "auto" else job
 
 
-def escalated(job: "Job") -> "Job":
+def escalated(job: "Job", t=None) -> "Job":
     """``order="auto"`` for a job ordered fast (by ``optimise``): the thorough search, from
     that order, where the travel still to save is worth more than ``AUTO_SHARE`` of the
     laser time; the faster job is kept. ``extras["order"]`` keeps the fast order's merges
-    and its travel before (the planner's order)."""
+    and its travel before (the planner's order). ``t``: the job's time as it is, if known."""
     from ..timing import job_time
 
-    t = job_time(job)
+    t = t or job_time(job)
     if t.total.travel - t.total.bound_travel <= AUTO_SHARE * t.total.seconds:
         return job
     ops = job.ops
