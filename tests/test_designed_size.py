@@ -142,3 +142,13 @@ def test_the_scissors_top_blade_keeps_its_size_when_the_bottom_blade_is_cut_firs
     assert advice == "[[0], [1], [2]]"
     outcome = stack.compile(stages=json.loads(advice)).verify()
     assert outcome.ok and not _undersize(outcome)
+
+
+def test_the_advice_names_no_stage_break_the_job_already_has():
+    """The horse's stand is trimmed 0.07 mm where the top sheet's weld meets it; its sheet 2
+    is laid after sheet 1 already, so an earlier stage is no advice."""
+    from conftest import example
+
+    (warning,) = _undersize(example("horse").outcome)
+    assert warning.bodies == ("stand",) and warning.sheet == 2
+    assert warning.message.endswith("by at least a kerf there") and "compile(stages=" not in warning.message

@@ -120,8 +120,12 @@ def _from_lowest(line: LineString) -> LineString:
 
 def _problem(op: Op, parent: Op | None, sheet: int, sheets: int, breaks, body: str, depth: float, length: float, where: Point):
     what = f"{parent.kind} {parent.id}" if parent is not None else f"op {op.parent}"
-    tops = sorted(set(breaks) | {sheet - 1}) + [sheets - 1]  # the job's breaks, and one under the sheet
-    stages = [list(range(lo + 1, top + 1)) for lo, top in zip([-1] + tops, tops)]
+    earlier = ""  # a stage break under the sheet, unless the job has one there already
+    if sheet - 1 not in breaks:
+        tops = sorted(set(breaks) | {sheet - 1}) + [sheets - 1]
+        stages = [list(range(lo + 1, top + 1)) for lo, top in zip([-1] + tops, tops)]
+        earlier = (f", or cut the sheets under it in an earlier stage (end a stage with sheet {sheet - 1}: "
+                   f"compile(stages={stages}), or --stages incremental)")
     return Problem(
         UNDERSIZE,
         "warning",
@@ -131,6 +135,5 @@ def _problem(op: Op, parent: Op | None, sheet: int, sheets: int, breaks, body: s
         f"body '{body}' in sheet {sheet} comes out up to {depth:.2f} mm smaller than designed along "
         f"{length:.0f} mm near {fmt_point(where.x, where.y)}: release {op.id} frees it from what {what} fused "
         f"to it, and trims it; to keep it at size, let its outline differ from the part under it by at least "
-        f"a kerf there, or cut the sheets under it in an earlier stage (end a stage with sheet {sheet - 1}: "
-        f"compile(stages={stages}), or --stages incremental)",
+        f"a kerf there{earlier}",
     )
