@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import math
 
-from shapely import set_precision
-from shapely.geometry import MultiPolygon, Polygon
+import numpy as np
+import shapely
+from shapely import STRtree, set_precision
+from shapely.geometry import LineString, MultiPolygon, Polygon
 from shapely.validation import make_valid
 
 Point2 = tuple[float, float]
@@ -183,3 +185,15 @@ def _close(a: Point2, b: Point2, eps: float = 1e-6) -> bool:
 
 TOUCH = 1e-3
 """Overlap length (mm) or area (mm^2) below which parts do not touch."""
+
+
+def distances(points: np.ndarray, line: LineString) -> np.ndarray:
+    """Each point's distance to ``line``, through a tree of its segments: GEOS alone measures
+    every point against every segment (a sawtooth's release, sampled every 0.05 mm, took
+    20 ms that way)."""
+    c = np.asarray(line.coords)
+    tree = STRtree(shapely.linestrings(np.stack([c[:-1], c[1:]], axis=1)))
+    (i, _), d = tree.query_nearest(points, return_distance=True, all_matches=False)
+    out = np.empty(len(points))
+    out[i] = d
+    return out

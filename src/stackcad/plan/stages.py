@@ -48,21 +48,22 @@ def plan(
         deep = _depth_breaks(maps, process)
         breaks |= set(deep)
         reasons.update(deep)
+    failed: set[frozenset[int]] = set()  # break sets planned that did not pass
     for _ in range((max_rounds or n) + 1):
         stage_list = _stages(breaks, n, reasons)
         ops, hints = _plan_stages(maps, process, stage_list, requests)
         new = {h.sheet: h.reason for h in hints if not h.soft and h.sheet not in breaks and h.sheet < n - 1}
         if new and not fixed:
+            failed.add(frozenset(breaks))
             breaks |= set(new)
             reasons.update(new)
             continue
-        outcome = simulate(maps, ops, stage_list, process)
+        ops, outcome = _judged(maps, ops, stage_list, process, whole_first=any(h.soft for h in hints))
         if outcome.ok:
             if not fixed and len(breaks) > len(deep):
-                found = _fewer_breaks(maps, process, breaks, set(deep), reasons, requests)
+                found = _fewer_breaks(maps, process, breaks, set(deep), reasons, requests, failed)
                 if found is not None:
                     ops, stage_list, outcome = found
-            ops, outcome = _without_idle_releases(maps, ops, stage_list, process, outcome)
             _describe_removals(maps, stage_list, outcome, ops, process)
             return ops, stage_list, [p.message for p in outcome.warnings]
         trapped = {}
@@ -72,6 +73,7 @@ def plan(
         # a heal the profile does not prove: the sheet goes on after the cut (docs/process.md)
         soft = {h.sheet: h.reason for h in hints if h.soft and h.sheet not in breaks and h.sheet < n - 1}
         found = {**soft, **trapped}
+        failed.add(frozenset(breaks))
         if found and not fixed:
             breaks |= set(found)
             reasons.update(found)
@@ -100,38 +102,72 @@ def _one_more_break(maps, process, breaks: set[int], reasons: dict, requests) ->
     return None
 
 
-def _without_idle_releases(maps, ops: list[Op], stages: list[Stage], process: Process, outcome):
-    """The plan without the releases it does not need (laser time, and a 0.2 mm trim).
+def _judged(maps, ops: list[Op], stages: list[Stage], process: Process, whole_first: bool = False):
+    """(ops, outcome): the plan without the releases it does not need, and its simulation.
 
     The rules release a side wherever a fusion's melt may reach another label, which at a
     path's junction ends is more than it is: a release whose side joins only surplus, or
     only one body, along its parent (read a kerf off it, at every interface it releases) is
     dropped if the job still passes without it (one body's sheets fused together is a weld,
-    and the release would trim them). The candidates are dropped together where the job
-    passes without them all (on every example it does: one simulation), else each half in
-    turn, down to single releases."""
+    and the release would trim them; laser time, and a 0.2 mm trim, saved). The candidates
+    are dropped together first: on every example the job passes without them all, and one
+    simulation judges the plan. Where it fails, the plan is judged whole; if that passes,
+    the candidates on the sides whose fusions the failure names stay and the rest are tried
+    again, and where it names none, each half in turn, down to single ones.
+    ``whole_first``: the plan is likely to fail (a heal the profile does not prove), so it is
+    judged whole first, and the candidates are tried only if it passes."""
     by_id = {op.id: op for op in ops}
     top = {s.index: s.top for s in stages}
     idle = [
         op for op in ops
-        if op.kind == "release" and op.parent in by_id
+        if op.kind == "release" and op.parent in by_id and op.stage in top
         and _joins_only_surplus(maps, by_id[op.parent], op, top[op.stage], process.kerf)
     ]
 
-    def drop(group: list[Op]) -> None:
-        nonlocal ops, outcome
+    def without(group: list[Op]):
         ids = {id(op) for op in group}
         trial = [op for op in ops if id(op) not in ids]
-        result = simulate(maps, trial, stages, process)
-        if result.ok:
-            ops, outcome = trial, result
-        elif len(group) > 1:
-            drop(group[: len(group) // 2])
-            drop(group[len(group) // 2 :])
+        return trial, simulate(maps, trial, stages, process)
 
-    if idle:
-        drop(idle)
+    def drop(group: list[Op], result) -> None:
+        """``result``: the simulation of the plan without ``group``, which failed."""
+        nonlocal ops, outcome
+        blamed = {id(op) for op in _blamed(group, result.errors)}
+        if blamed and len(blamed) < len(group):
+            rest = [op for op in group if id(op) not in blamed]
+            trial, result = without(rest)
+            if result.ok:
+                ops, outcome = trial, result
+            else:
+                drop(rest, result)
+        elif len(group) > 1 and not blamed:
+            for half in (group[: len(group) // 2], group[len(group) // 2 :]):
+                trial, result = without(half)
+                if result.ok:
+                    ops, outcome = trial, result
+                elif len(half) > 1:
+                    drop(half, result)
+
+    if not idle:
+        return ops, simulate(maps, ops, stages, process)
+    if whole_first:
+        outcome = simulate(maps, ops, stages, process)
+        if not outcome.ok:
+            return ops, outcome
+    trial, result = without(idle)
+    if result.ok:
+        return trial, result
+    if not whole_first:
+        outcome = simulate(maps, ops, stages, process)
+    if outcome.ok:
+        drop(idle, result)
     return ops, outcome
+
+
+def _blamed(group: list[Op], errors) -> list[Op]:
+    """The releases of ``group`` on the side of a parent whose fusion a failure names."""
+    fusions = {f for p in errors for f in p.fusions}
+    return [op for op in group if (op.parent, op.side) in fusions]
 
 
 def _joins_only_surplus(maps, parent: Op, release: Op, top: int, d: float) -> bool:
@@ -147,10 +183,11 @@ FEWER_TRIES = 24
 """Break sets tried when looking for a plan with fewer stages than the search found."""
 
 
-def _fewer_breaks(maps, process, breaks: set[int], required: set[int], reasons: dict, requests):
+def _fewer_breaks(maps, process, breaks: set[int], required: set[int], reasons: dict, requests, failed=frozenset()):
     """(ops, stages, outcome) of a passing plan with fewer stage breaks than ``breaks``, the
     fewest first, or None. The search adds breaks where hints point and never takes one back,
-    so a break it added early can turn out unneeded once a later one exists."""
+    so a break it added early can turn out unneeded once a later one exists. The break sets
+    in ``failed`` were planned already and did not pass."""
     free = sorted(set(range(len(maps) - 1)) - required)
     tries = 0
     for size in range(len(required), len(breaks)):
@@ -159,11 +196,13 @@ def _fewer_breaks(maps, process, breaks: set[int], required: set[int], reasons: 
             if tries > FEWER_TRIES:
                 return None
             trial = required | set(extra)
+            if frozenset(trial) in failed:
+                continue
             stage_list = _stages(trial, len(maps), {**{b: _NO_FEWER for b in trial}, **reasons})
             ops, hints = _plan_stages(maps, process, stage_list, requests)
             if any(h.sheet not in trial and h.sheet < len(maps) - 1 for h in hints):
                 continue
-            outcome = simulate(maps, ops, stage_list, process)
+            ops, outcome = _judged(maps, ops, stage_list, process)
             if outcome.ok:
                 return ops, stage_list, outcome
     return None

@@ -42,10 +42,12 @@ class Judge:
             for body in piece.bodies:
                 self.holding[body].append(piece)
         self.culprit: dict[int, tuple] = {}  # piece -> first link joining two labels in it
+        self.fusions: dict[int, set] = defaultdict(set)  # piece -> (op id, side) of all such links
         for link in part.links:
             a, b = link[0], link[1]
             if part.labels[a] != part.labels[b]:
                 self.culprit.setdefault(int(part.piece_of_cell[a]), link)
+                self.fusions[int(part.piece_of_cell[a])].add((link[2].op.id, link[2].side))
 
     def problems(self) -> list[Problem]:
         found = []
@@ -100,7 +102,8 @@ class Judge:
         what = names(piece.labels)
         sheet, where, how = self._stuck_cause(piece)
         return Problem(
-            STUCK, "error", piece.bodies, sheet, where, f"{what} come out stuck together: {how}"
+            STUCK, "error", piece.bodies, sheet, where, f"{what} come out stuck together: {how}",
+            tuple(sorted(self.fusions.get(piece.index, ()))),
         )
 
     def _stuck_cause(self, piece: Piece) -> tuple[int, tuple[float, float], str]:

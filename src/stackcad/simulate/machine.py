@@ -13,6 +13,7 @@ from shapely.geometry import LineString, Point, Polygon, box
 from shapely.ops import substring
 
 from ..errors import fmt_point
+from ..model.geometry import distances
 from ..model.sheetmap import SheetMap
 from ..process.constants import Process
 from ..process.ops import KINDS, Op, Stage
@@ -345,13 +346,17 @@ def _widest_gap(release: LineString, parent: LineString, reach: float, step: flo
     release beside it, within ``reach`` (a sharp inside corner an offset cannot follow),
     sampled every ``step``."""
     rel = np.asarray(shapely.segmentize(release, step).coords)
-    d = shapely.distance(shapely.points(rel), parent)
+    d = distances(shapely.points(rel), parent)
     par = np.asarray(shapely.segmentize(parent, step).coords)
     pts = shapely.points(par)
-    e = shapely.distance(pts, release)
+    e = distances(pts, release)
     beside = e < reach  # farther, the parent is elsewhere (a partial release, its far side)
     if not release.is_closed:  # past the release's ends the parent goes on alone
-        at = shapely.line_locate_point(release, pts)
+        ends = np.asarray(release.coords)[[0, -1]]
+        to_end = np.min(np.hypot(*(par[:, None, :] - ends[None]).transpose(2, 0, 1)), axis=1)
+        maybe = beside & (to_end <= e + 1e-9)  # nearest at an end: it may lie past it
+        at = np.full(len(pts), release.length / 2)
+        at[maybe] = shapely.line_locate_point(release, pts[maybe])
         beside &= (at > 1e-6) & (at < release.length - 1e-6)
     e = np.where(beside, e, 0.0)
     i, j = int(np.argmax(d)), int(np.argmax(e))

@@ -124,6 +124,8 @@ class Problem:
     sheet: int | None
     location: tuple[float, float] | None
     message: str
+    fusions: tuple[tuple[int, str], ...] = field(default=(), compare=False)
+    """(op id, side) of each fusion that joins what comes out stuck (a release there parts it)."""
 
     def __str__(self) -> str:
         return f"{self.severity}: {self.message}"
