@@ -187,11 +187,18 @@ TOUCH = 1e-3
 """Overlap length (mm) or area (mm^2) below which parts do not touch."""
 
 
+TREE_SEGMENTS = 256
+"""Segments from which ``distances`` is faster through a tree (measured: 1.1x at 256, 3.4x at
+1,024; 4x slower at 16)."""
+
+
 def distances(points: np.ndarray, line: LineString) -> np.ndarray:
-    """Each point's distance to ``line``, through a tree of its segments: GEOS alone measures
-    every point against every segment (a sawtooth's release, sampled every 0.05 mm, took
-    20 ms that way)."""
+    """Each point's distance to ``line``; for a long line through a tree of its segments:
+    GEOS alone measures every point against every segment (a sawtooth's release, sampled
+    every 0.05 mm, took 20 ms that way)."""
     c = np.asarray(line.coords)
+    if len(c) <= TREE_SEGMENTS:
+        return shapely.distance(points, line)
     tree = STRtree(shapely.linestrings(np.stack([c[:-1], c[1:]], axis=1)))
     (i, _), d = tree.query_nearest(points, return_distance=True, all_matches=False)
     out = np.empty(len(points))

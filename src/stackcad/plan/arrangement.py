@@ -158,6 +158,7 @@ class Arrangement:
         self.sheets = list(range(0, self.top + 1))
         self._void = self._removed_surplus()
         self._slivers: dict[int, Polygon] = {}
+        self._near_memo: dict[tuple, tuple] = {}
 
     # -- labels -------------------------------------------------------------------
     def _removed_surplus(self) -> list:
@@ -224,10 +225,10 @@ class Arrangement:
                 continue  # a boundary of an old sheet only, or between surplus and void
             segments.append(oriented(seg))
         if reach:
-            self._near(segments)
+            self._reach(segments)
         return segments
 
-    def _near(self, segments: list[Segment]) -> None:
+    def _reach(self, segments: list[Segment]) -> None:
         """Every label a fusion on each side of each segment can reach, per sheet.
 
         One sample in the middle would miss a region that only comes near the segment
@@ -255,7 +256,22 @@ class Arrangement:
         return s.right[k] is None and s.left[k] is not None and s.left[k] is not VOID
 
     def near(self, lines: list[LineString], shifts=None, junctions: set = frozenset()) -> tuple[list[tuple], list[tuple]]:
-        """Per line, left and right: a tuple (one per sheet) of the labels within a fusion's reach."""
+        """Per line, left and right: a tuple (one per sheet) of the labels within a fusion's reach.
+        Worked out once per line, shift and junction ends: a stage's arrangement is noded
+        again with its interior welds and spirals, and most segments stay as they were."""
+        shifts = [0.0] * len(lines) if shifts is None else [float(d) for d in shifts]
+        keys = [
+            (line.wkb, d, node_key(line.coords[0]) in junctions, node_key(line.coords[-1]) in junctions)
+            for line, d in zip(lines, shifts)
+        ]
+        todo = list(dict.fromkeys(k for k in keys if k not in self._near_memo))
+        if todo:
+            at = {k: i for i, k in enumerate(keys)}
+            found = self._near([lines[at[k]] for k in todo], [k[1] for k in todo], junctions)
+            self._near_memo.update(zip(todo, zip(*found)))
+        return [self._near_memo[k][0] for k in keys], [self._near_memo[k][1] for k in keys]
+
+    def _near(self, lines: list[LineString], shifts, junctions) -> tuple[list[tuple], list[tuple]]:
         sides = []
         for geoms in side_strips(lines, NEAR, shifts, junctions, reach=NEAR + self.process.kerf / 2):
             found = [[set() for _ in self.sheets] for _ in lines]

@@ -57,9 +57,12 @@ ORDERS = ("auto", "fast", "thorough")
 """``order=`` of ``optimise`` and ``Stack.compile``: the fast search alone, the thorough one
 (PyVRP's tours too), or the fast one and then the thorough one where it may pay."""
 
-AUTO_SHARE = 0.02
+AUTO_SHARE = 0.05
 """``order="auto"`` runs the thorough search when the travel still to save (the travel
-time above its lower bound) is worth more than this share of the job's laser time."""
+time above its lower bound) is worth more than this share of the job's laser time. At 0.02
+it ran on campus100 and tiles6 (benchmarks/common.py) and saved 0.07 % and 0.4 % of their
+laser time (3 % and 18 % of the gap to the bound, which is loose) for 2.3 s and 0.8 s more
+compile: the gap must be large before the search pays for the wait."""
 
 
 def optimise(job: "Job", order: str = "auto") -> "Job":
