@@ -1,0 +1,147 @@
+"""Compile does each piece of work once: the releases a plan does not need are judged in a
+few simulations (the failure names the fusions to keep released), a break set that failed
+is not planned again, a stage's fusion reach is worked out once per segment, and the
+distance helpers agree with GEOS. Counts of work, not times: these machines are noisy."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import LineString
+
+from lidmodels import slider
+
+import stackcad.plan.arrangement as arrangement
+import stackcad.plan.stages as stages_mod
+from stackcad.model.geometry import distances
+from stackcad.plan.stages import _joins_only_surplus, plan
+from stackcad.process.constants import Process
+from stackcad.simulate import simulate
+from stackcad.simulate.machine import _widest_gap
+
+
+def _counting(monkeypatch, module, name):
+    calls = []
+    real = getattr(module, name)
+
+    def counted(*args, **kwargs):
+        calls.append(args)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, name, counted)
+    return calls
+
+
+def _idle_candidates(maps, ops, stage_list, process):
+    by_id = {op.id: op for op in ops}
+    top = {s.index: s.top for s in stage_list}
+    return [
+        op for op in ops
+        if op.kind == "release" and op.parent in by_id
+        and _joins_only_surplus(maps, by_id[op.parent], op, top[op.stage], process.kerf)
+    ]
+
+
+def test_the_slider_keeps_only_the_releases_a_failure_names_in_a_few_simulations(monkeypatch):
+    maps, process = slider().sheet_maps(), Process()
+    sims = _counting(monkeypatch, stages_mod, "simulate")
+    ops, stage_list, warnings = plan(maps, process, stages=[[0, 1], [2]])
+    # the 12 candidates: all dropped (fails), the plan whole (passes), the 6 the failure
+    # names kept (passes), and the removals' run: not one bisection per release
+    assert len(sims) <= 4
+    assert not [w for w in warnings if "smaller than designed" in w]  # no 0.2 mm trims
+    kept = _idle_candidates(maps, ops, stage_list, process)
+    assert kept, "the slider's rails need some of their releases"
+    for release in kept:  # each release kept is needed: without it the job fails
+        assert not simulate(maps, [op for op in ops if op is not release], stage_list, process).ok, release.id
+
+
+def test_a_stuck_piece_names_the_fusions_that_join_it():
+    maps, process = slider().sheet_maps(), Process()
+    ops, stage_list, _ = plan(maps, process, stages=[[0, 1], [2]])
+    released = {(op.parent, op.side) for op in ops if op.kind == "release"}
+    parents = {op.id: op for op in ops}
+    outcome = simulate(maps, [op for op in ops if op.kind != "release"], stage_list, process)
+    stuck = [p for p in outcome.errors if p.kind == "stuck"]
+    assert stuck and all(p.fusions for p in stuck)
+    for p in stuck:
+        for op_id, side in p.fusions:
+            assert parents[op_id].kind in ("cut", "weld") and side in ("left", "right")
+            assert (op_id, side) in released  # the plan releases exactly that side
+    # the fusions ride along for the planner, not in what the problem compares or prints
+    assert dataclasses.replace(stuck[0], fusions=()) == stuck[0]
+    assert "fusions" not in str(stuck[0])
+
+
+def test_a_break_set_that_failed_is_not_planned_again(monkeypatch):
+    from lidmodels import MODELS
+
+    planned = _counting(monkeypatch, stages_mod, "_plan_stages")
+    plan(MODELS["rattle"]().sheet_maps(), Process())
+    tops = [tuple(s.top for s in call[2]) for call in planned]
+    assert len(tops) == len(set(tops)), tops
+
+
+def test_a_stage_works_out_each_segments_reach_once(monkeypatch):
+    stack = slider()
+    maps, process = stack.sheet_maps(), Process()
+    from stackcad.process.ops import Stage
+
+    arr = arrangement.Arrangement(maps, process, Stage(0, [0, 1, 2]), 0)
+    strips = _counting(monkeypatch, arrangement, "side_strips")
+    first = arr.segments([])
+    n = len(strips)
+    again = arr.segments([])
+    assert len(strips) == n  # nothing new to band
+    fresh = arrangement.Arrangement(maps, process, Stage(0, [0, 1, 2]), 0).segments([])
+    assert [(s.near_left, s.near_right, s.shifted_left) for s in again] == [
+        (s.near_left, s.near_right, s.shifted_left) for s in first
+    ] == [(s.near_left, s.near_right, s.shifted_left) for s in fresh]
+    # a weld line across the stage: only the segments it cuts are banded again
+    bounds = maps[0].work_area.bounds
+    cross = LineString([(bounds[0] + 1, bounds[1] + 1), (bounds[2] - 1, bounds[3] - 1)])
+    welded = arr.segments([(cross, 1)])
+    assert len(welded) > len(first)
+    fresh = arrangement.Arrangement(maps, process, Stage(0, [0, 1, 2]), 0).segments([(cross, 1)])
+    assert [(s.line.wkb, s.near_left, s.near_right) for s in welded] == [
+        (s.line.wkb, s.near_left, s.near_right) for s in fresh
+    ]
+
+
+@pytest.mark.parametrize("vertices", [5, 40, 300, 1200])
+def test_distances_agree_with_geos(vertices):
+    rng = np.random.default_rng(vertices)
+    t = np.linspace(0, 6 * np.pi, vertices)
+    line = LineString(np.c_[t * np.cos(t), t * np.sin(t)] + rng.normal(scale=0.05, size=(vertices, 2)))
+    points = shapely.points(rng.uniform(-20, 20, size=(500, 2)))
+    assert distances(points, line) == pytest.approx(shapely.distance(points, line), abs=1e-9)
+
+
+def _widest_gap_by_brute_force(release, parent, reach, step=0.05):
+    rel = np.asarray(shapely.segmentize(release, step).coords)
+    d = shapely.distance(shapely.points(rel), parent)
+    par = np.asarray(shapely.segmentize(parent, step).coords)
+    pts = shapely.points(par)
+    e = shapely.distance(pts, release)
+    beside = e < reach
+    if not release.is_closed:
+        at = shapely.line_locate_point(release, pts)
+        beside &= (at > 1e-6) & (at < release.length - 1e-6)
+    return max(d.max(), np.where(beside, e, 0.0).max())
+
+
+def test_the_widest_sliver_gap_is_what_every_point_says():
+    rng = np.random.default_rng(3)
+    tried = 0
+    while tried < 60:
+        parent = LineString(np.cumsum(rng.normal(size=(int(rng.integers(3, 10)), 2)) * 4, axis=0))
+        release = parent.offset_curve(float(rng.choice([-0.15, 0.15])), join_style="mitre")
+        if release.is_empty or release.geom_type != "LineString" or release.length < 3:
+            continue
+        release = shapely.ops.substring(release, rng.uniform(0, 1), release.length - rng.uniform(0, 1))
+        tried += 1
+        width, _ = _widest_gap(release, parent, 0.8)
+        assert width == pytest.approx(_widest_gap_by_brute_force(release, parent, 0.8), abs=1e-9)
