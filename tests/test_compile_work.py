@@ -143,5 +143,8 @@ def test_the_widest_sliver_gap_is_what_every_point_says():
             continue
         release = shapely.ops.substring(release, rng.uniform(0, 1), release.length - rng.uniform(0, 1))
         tried += 1
+        brute = _widest_gap_by_brute_force(release, parent, 0.8)
         width, _ = _widest_gap(release, parent, 0.8)
-        assert width == pytest.approx(_widest_gap_by_brute_force(release, parent, 0.8), abs=1e-9)
+        assert width == pytest.approx(brute, abs=1e-9)
+        width, _ = _widest_gap(release, parent, 0.8, within=0.3)  # exact above 0.3
+        assert width == pytest.approx(brute, abs=1e-9) if brute > 0.3 else width <= 0.3

@@ -204,3 +204,19 @@ def distances(points: np.ndarray, line: LineString) -> np.ndarray:
     out = np.empty(len(points))
     out[i] = d
     return out
+
+
+def distances_past(coords: np.ndarray, line: LineString, within: float) -> np.ndarray:
+    """Each point's (an (n, 2) array's) distance to ``line``, 0 for those inside its buffer
+    by ``within``: a prepared polygon answers those in O(log n) each, and the buffer's
+    chords lie inside the true one, so they are nearer still. For the few farther, where
+    a path's offset cannot follow its corners."""
+    out = np.zeros(len(coords))
+    todo = np.ones(len(coords), dtype=bool)
+    if within > 0:
+        zone = line.buffer(within)
+        shapely.prepare(zone)
+        todo = ~shapely.contains_xy(zone, coords[:, 0], coords[:, 1])
+    if todo.any():
+        out[todo] = distances(shapely.points(coords[todo]), line)
+    return out

@@ -13,7 +13,7 @@ from shapely.geometry import LineString, Point, Polygon, box
 from shapely.ops import substring
 
 from ..errors import fmt_point
-from ..model.geometry import distances
+from ..model.geometry import distances_past
 from ..model.sheetmap import SheetMap
 from ..process.constants import Process
 from ..process.ops import KINDS, Op, Stage
@@ -283,7 +283,7 @@ class Machine:
             lies = _side_of(_path(parent), _path(op).interpolate(0.5, normalized=True))
             if lies is not None and lies != op.side:
                 return f"it lies on the {lies} of {parent.kind} {parent.id} but says {op.side}"
-            width, at = _widest_gap(_path(op), _path(parent), 4 * self.process.kerf)
+            width, at = _widest_gap(_path(op), _path(parent), 4 * self.process.kerf, SLIVER_MAX * self.process.kerf)
             if width > SLIVER_MAX * self.process.kerf:
                 return (
                     f"the sliver between it and {parent.kind} {parent.id} is {width:.2f} mm wide near "
@@ -341,22 +341,22 @@ assumption: no calibration measures it). A sharp inside corner (a pawl's tip, a 
 root) an offset cannot follow leaves more."""
 
 
-def _widest_gap(release: LineString, parent: LineString, reach: float, step: float = 0.05):
+def _widest_gap(release: LineString, parent: LineString, reach: float, within: float = 0.0, step: float = 0.05):
     """(width, point): the farthest a release gets from its parent, or the parent from the
     release beside it, within ``reach`` (a sharp inside corner an offset cannot follow),
-    sampled every ``step``."""
+    sampled every ``step``. Gaps up to ``within`` are not measured (a point inside the
+    other line's buffer by ``within`` is that near): the width is exact only above it."""
     rel = np.asarray(shapely.segmentize(release, step).coords)
-    d = distances(shapely.points(rel), parent)
+    d = distances_past(rel, parent, within)
     par = np.asarray(shapely.segmentize(parent, step).coords)
-    pts = shapely.points(par)
-    e = distances(pts, release)
+    e = distances_past(par, release, within)
     beside = e < reach  # farther, the parent is elsewhere (a partial release, its far side)
     if not release.is_closed:  # past the release's ends the parent goes on alone
         ends = np.asarray(release.coords)[[0, -1]]
         to_end = np.min(np.hypot(*(par[:, None, :] - ends[None]).transpose(2, 0, 1)), axis=1)
-        maybe = beside & (to_end <= e + 1e-9)  # nearest at an end: it may lie past it
-        at = np.full(len(pts), release.length / 2)
-        at[maybe] = shapely.line_locate_point(release, pts[maybe])
+        maybe = beside & (e > 0) & (to_end <= e + 1e-9)  # nearest at an end: it may lie past it
+        at = np.full(len(par), release.length / 2)
+        at[maybe] = shapely.line_locate_point(release, shapely.points(par[maybe]))
         beside &= (at > 1e-6) & (at < release.length - 1e-6)
     e = np.where(beside, e, 0.0)
     i, j = int(np.argmax(d)), int(np.argmax(e))
