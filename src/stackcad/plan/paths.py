@@ -153,14 +153,14 @@ def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineSt
     rel = np.asarray(release.coords)
     par = np.asarray(shapely.segmentize(parent, SLIVER_STEP).coords)
     pts = shapely.points(par)
-    gap = distances_past(par, release, kerf)
+    gap = distances_past(par, release, kerf + 1e-6)
     far = (gap > kerf + 1e-6) & (gap < 4 * kerf)  # farther: another part of the parent
     ring = is_ring(release)
     at = np.zeros(len(pts))
     at[far] = shapely.line_locate_point(release, pts[far])  # few: only near the parent's corners
     if not ring:
         far &= (at > 1e-6) & (at < release.length - 1e-6)
-    vertex_far = distances_past(rel, parent, kerf) > kerf + 1e-6
+    vertex_far = distances_past(rel, parent, kerf + 1e-6) > kerf + 1e-6
     spurs: list[tuple[float, tuple, tuple]] = []  # (where along the release, from, tip)
     for k in np.flatnonzero(far):
         q, s = par[k], float(at[k])
