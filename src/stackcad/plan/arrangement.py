@@ -159,6 +159,7 @@ class Arrangement:
         self._void = self._removed_surplus()
         self._slivers: dict[int, Polygon] = {}
         self._near_memo: dict[tuple, tuple] = {}
+        self._sliver_trees: dict[int, tuple] = {}
 
     # -- labels -------------------------------------------------------------------
     def _removed_surplus(self) -> list:
@@ -289,7 +290,7 @@ class Arrangement:
                     if area > NEAR * 1e-3 and (regions[j].label is not None or not old):
                         found[i][sheet].add(regions[j].label)
                 if old:  # surplus beyond the parts' slivers
-                    beyond = shapely.difference(geoms, self._sliver(sheet))
+                    beyond = self._beyond_sliver(sheet, geoms)
                     for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(beyond)):
                         if area > NEAR * 1e-3 and regions[j].label is None:
                             found[i][sheet].add(None)
@@ -303,6 +304,26 @@ class Arrangement:
             self._slivers[sheet] = parts.buffer(self.process.kerf / 2)
             shapely.prepare(self._slivers[sheet])
         return self._slivers[sheet]
+
+    def _beyond_sliver(self, sheet: int, strips: np.ndarray) -> np.ndarray:
+        """``strips`` less the slivered parts of an old sheet, each against only the parts it
+        meets (against all of them at once, GEOS overlays every strip with the whole sheet:
+        0.4 s for a campus of 100 buildings)."""
+        if sheet not in self._sliver_trees:
+            parts = shapely.get_parts(self._sliver(sheet))
+            self._sliver_trees[sheet] = (parts, STRtree(parts))
+        parts, tree = self._sliver_trees[sheet]
+        out = strips.copy()
+        si, pi = tree.query(strips, predicate="intersects")
+        if len(si):
+            order = np.argsort(si, kind="stable")
+            si, pi = si[order], pi[order]
+            strip, first, count = np.unique(si, return_index=True, return_counts=True)
+            one = count == 1  # most strips meet one part: one overlay each, all at once
+            out[strip[one]] = shapely.difference(strips[strip[one]], parts[pi[first[one]]])
+            for k, at, n in zip(strip[~one], first[~one], count[~one]):
+                out[k] = shapely.difference(strips[k], shapely.union_all(parts[pi[at : at + n]]))
+        return out
 
     def _as_present(self, sets: list[set], strip) -> tuple:
         """Label sets per sheet, with surplus of old sheets that was taken out read as void."""
