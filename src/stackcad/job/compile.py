@@ -16,7 +16,7 @@ from ..process.progress import note, step
 from ..process.ops import Stage
 from .bound import design_bound
 from .job import Job
-from .order.ordering import escalated
+from .order.ordering import TIMED, escalated
 from .provenance import provenance
 from .report import fused_edges, weld_length_in
 
@@ -47,12 +47,15 @@ def compile_stack(stack, material=None, machine=None, stages="auto", order="auto
         requests = stack.weld_requests(process)
     context = (stack, maps, bodies, process, material_name, machine_name, subkerf, requests, order)
     if stages == "auto":
-        return _weighed(context, options)
-    if stages == "fewest":
-        return _compiled(context, "auto", options)
-    if stages != "fastest":
-        return _compiled(context, stages, options)
-    return _fastest(context, options)
+        job = _weighed(context, options)
+    elif stages == "fewest":
+        job = _compiled(context, "auto", options)
+    elif stages != "fastest":
+        job = _compiled(context, stages, options)
+    else:
+        job = _fastest(context, options)
+    job.__dict__.pop(TIMED, None)  # the user's job is timed afresh: they may change it
+    return job
 
 
 BREAK_SAVES = 0.15
@@ -85,7 +88,7 @@ def _weighed(context, options) -> Job:
     sheets = _break_candidates(fewest)
     if not sheets:
         return escalated(fewest) if order == "auto" else fewest
-    t0 = fewest.timing()
+    t0 = _timed(fewest)
     tried, guessed = [(fewest, t0)], []
     margin = ESTIMATE_MARGIN * t0.all_seconds
     estimates = [(_estimated(fewest, t0, _breaks(fewest) | {s}), s) for s in sheets]
@@ -99,12 +102,12 @@ def _weighed(context, options) -> Job:
             job = _compiled(context, groups, options)
         except PlanError:
             continue
-        tried.append((job, job.timing()))
+        tried.append((job, _timed(job)))
     best, t = min(tried, key=lambda jt: jt[1].all_seconds)
     if t.all_seconds >= (1 - BREAK_SAVES) * t0.all_seconds:
         best, t = fewest, t0
     if order == "auto" and escalated(best, t).extras["order"]["search"] == "thorough":
-        tried = [(job, best.timing() if job is best else t) for job, t in tried]  # its time as ordered
+        tried = [(job, _timed(best) if job is best else t) for job, t in tried]  # its time as ordered
     weighed = [_option(job, t, job is best) for job, t in tried] + guessed
     best.extras = {**best.extras, "stage_options": weighed}
     return best
@@ -167,7 +170,7 @@ def _fastest(context, options) -> Job:
     elsewhere (a two-sheet lid in one stage, say), then one break added at a time."""
     n = len(context[1])
     best = _compiled(context, "auto", options)
-    tried = [(best, best.timing())]  # every plan with its time, estimated once
+    tried = [(best, _timed(best))]  # every plan with its time, estimated once
     fastest = tried[0][1].all_seconds
     moves = [set(c) for c in combinations(range(n - 1), len(_breaks(best))) if set(c) != _breaks(best)]
     for breaks in moves[:MOVES_TRIED]:
@@ -175,7 +178,7 @@ def _fastest(context, options) -> Job:
             job = _compiled(context, _groups(breaks, n), options)
         except PlanError:
             continue
-        tried.append((job, job.timing()))
+        tried.append((job, _timed(job)))
         if tried[-1][1].all_seconds < fastest - 1e-6:
             best, fastest = job, tried[-1][1].all_seconds
     while True:
@@ -186,7 +189,7 @@ def _fastest(context, options) -> Job:
                 job = _compiled(context, _groups(breaks | {sheet}, n), options)
             except PlanError:
                 continue
-            tried.append((job, job.timing()))
+            tried.append((job, _timed(job)))
             if tried[-1][1].all_seconds < fastest - 1e-6:
                 better, fastest = job, tried[-1][1].all_seconds
         if better is None:
@@ -194,6 +197,12 @@ def _fastest(context, options) -> Job:
         best = better
     best.extras = {**best.extras, "stage_options": [_option(job, t, job is best) for job, t in tried]}
     return best
+
+
+def _timed(job: Job):
+    """The job's time (a JobTime) as compile ordered it: the one path order worked out, else
+    timed now."""
+    return job.__dict__.pop(TIMED, None) or job.timing()
 
 
 def _breaks(job: Job) -> set[int]:

@@ -87,7 +87,15 @@ def optimise(job: "Job", order: str = "auto") -> "Job":
     job.ops = result.ops
     t = job_time(job)
     job.extras = {**job.extras, "order": result.to_dict(), "time": t.to_dict()}
-    return escalated(job, t) if order == "auto" else job
+    if order == "auto":
+        return escalated(job, t)
+    job.__dict__[TIMED] = t
+    return job
+
+
+TIMED = "_time_as_ordered"
+"""Where ``optimise`` leaves the ``JobTime`` of the order it kept, for compile's weighing of
+stage plans to read (``stackcad.job.compile``) instead of timing the job again."""
 
 
 def escalated(job: "Job", t=None) -> "Job":
@@ -98,6 +106,7 @@ def escalated(job: "Job", t=None) -> "Job":
     from ..timing import job_time
 
     t = t or job_time(job)
+    job.__dict__[TIMED] = t
     if t.total.travel - t.total.bound_travel <= AUTO_SHARE * t.total.seconds:
         return job
     ops = job.ops
@@ -107,6 +116,7 @@ def escalated(job: "Job", t=None) -> "Job":
     if thorough.total.seconds < t.total.seconds - 1e-9:
         order = {**job.extras["order"], "travel_after_mm": round(result.travel_after, 1), "search": "thorough"}
         job.extras = {**job.extras, "order": order, "time": thorough.to_dict()}
+        job.__dict__[TIMED] = thorough
     else:  # the bound's slack, not the order, was most of what looked left to save
         log.info("path order: the thorough search found no faster job")
         job.ops = ops
