@@ -162,10 +162,12 @@ def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineSt
         far &= (at > 1e-6) & (at < release.length - 1e-6)
     vertex_far = distances_past(rel, parent, kerf + 1e-6) > kerf + 1e-6
     spurs: list[tuple[float, tuple, tuple]] = []  # (where along the release, from, tip)
-    for k in np.flatnonzero(far):
-        q, s = par[k], float(at[k])
-        v = np.asarray(release.interpolate(s).coords[0])
-        spurs.append((s, tuple(v), tuple(q + (v - q) * (0.9 * kerf / np.linalg.norm(v - q)))))
+    ks = np.flatnonzero(far)
+    if len(ks):  # all at once: a ring's far points can run to hundreds
+        q, s = par[ks], at[ks]
+        v = shapely.get_coordinates(shapely.line_interpolate_point(release, s))
+        tips = q + (v - q) * (0.9 * kerf / np.linalg.norm(v - q, axis=1))[:, None]
+        spurs += [(float(d), tuple(a), tuple(b)) for d, a, b in zip(s, v, tips)]
     for k in np.flatnonzero(vertex_far):
         v = rel[k]
         q = np.asarray(shapely.ops.nearest_points(parent, Point(v))[0].coords[0])
