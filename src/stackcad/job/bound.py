@@ -134,12 +134,18 @@ def design_bound(job: Job, machine: Machine, material: Material) -> DesignBound:
     return DesignBound(severs, releases, welds, sever_mm, release_mm, weld_mm)
 
 
+_LINES: dict[tuple, tuple] = {}
+LINES_KEPT = 8
+"""Stage sets whose boundary pieces ``_lines`` keeps: a compile's estimates and plans of the
+same stages share them (each is another Job over the same sheet maps)."""
+
+
 def _lines(job: Job) -> list[_Line]:
-    """Every stage's boundary pieces, worked out once per job (they depend on the design and
-    the stages alone, not on the machine)."""
-    key = (tuple((s.index, tuple(s.sheets)) for s in job.stages), job.process)
-    cached = job.__dict__.get("_design_lines")
-    if cached is not None and cached[0] == key:
+    """Every stage's boundary pieces, worked out once per design and stages (they do not
+    depend on the machine)."""
+    key = (id(job.sheet_maps), tuple((s.index, tuple(s.sheets)) for s in job.stages), job.process)
+    cached = _LINES.get(key)
+    if cached is not None and cached[0] is job.sheet_maps:  # held, so its id is not reused
         return cached[1]
     out = []
     first_new = 0
@@ -150,7 +156,9 @@ def _lines(job: Job) -> list[_Line]:
             if req:
                 out.append(_line(seg, stage.index, stage.top, min(req), job.process.release_offset))
         first_new = stage.top + 1
-    job.__dict__["_design_lines"] = (key, out)
+    _LINES[key] = (job.sheet_maps, out)
+    while len(_LINES) > LINES_KEPT:
+        del _LINES[next(iter(_LINES))]
     return out
 
 
