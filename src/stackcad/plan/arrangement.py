@@ -121,15 +121,31 @@ def samples(line: LineString) -> tuple[Point, Point, Point]:
     The longest edge keeps the samples away from vertices, where left and right of a
     corner would read the wrong cells.
     """
-    coords = list(line.coords)
-    (x0, y0), (x1, y1) = max(zip(coords, coords[1:]), key=lambda e: math.dist(*e))
-    seg = math.dist((x0, y0), (x1, y1))
-    mx, my = (x0 + x1) / 2, (y0 + y1) / 2
-    if seg == 0:
-        return Point(mx, my), Point(mx, my), Point(mx, my)
-    nx, ny = -(y1 - y0) / seg, (x1 - x0) / seg
-    d = min(SAMPLE, seg / 4)
-    return Point(mx, my), Point(mx + d * nx, my + d * ny), Point(mx - d * nx, my - d * ny)
+    mids, lefts, rights = samples_of([line])
+    return mids[0], lefts[0], rights[0]
+
+
+def samples_of(lines: list[LineString]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``samples`` of every line, as three arrays of Points (made at once: one Point at a
+    time cost a campus's arrangement more than choosing the edges)."""
+    xy, owner = shapely.get_coordinates(np.asarray(lines, dtype=object), return_index=True)
+    starts = np.searchsorted(owner, np.arange(len(lines)))
+    ends = np.append(starts[1:], len(owner))
+    coords = xy.tolist()
+    out = []
+    for a, b in zip(starts.tolist(), ends.tolist()):
+        run = coords[a:b]
+        (x0, y0), (x1, y1) = max(zip(run, run[1:]), key=lambda e: math.dist(*e))
+        seg = math.dist((x0, y0), (x1, y1))
+        mx, my = (x0 + x1) / 2, (y0 + y1) / 2
+        if seg == 0:
+            out.append((mx, my, mx, my, mx, my))
+            continue
+        nx, ny = -(y1 - y0) / seg, (x1 - x0) / seg
+        d = min(SAMPLE, seg / 4)
+        out.append((mx, my, mx + d * nx, my + d * ny, mx - d * nx, my - d * ny))
+    c = np.array(out, dtype=float).reshape(-1, 6)
+    return shapely.points(c[:, 0:2]), shapely.points(c[:, 2:4]), shapely.points(c[:, 4:6])
 
 
 def oriented(s: Segment) -> Segment:
@@ -213,10 +229,10 @@ class Arrangement:
         pieces = [g for g in getattr(noded, "geoms", [noded]) if g.length > 1e-9]
         weld_tree = STRtree([w[0] for w in weld_lines]) if weld_lines else None
         segments = []
-        points = [samples(piece) for piece in pieces]
-        lefts = zip(*(self.labels(i, [lp for _, lp, _ in points]) for i in self.sheets))
-        rights = zip(*(self.labels(i, [rp for _, _, rp in points]) for i in self.sheets))
-        for piece, (mid, _, _), left, right in zip(pieces, points, lefts, rights):
+        mids, lps, rps = samples_of(pieces)
+        lefts = zip(*(self.labels(i, lps) for i in self.sheets))
+        rights = zip(*(self.labels(i, rps) for i in self.sheets))
+        for piece, mid, left, right in zip(pieces, mids, lefts, rights):
             weld_at, kind = None, None
             if weld_tree is not None:
                 for j in weld_tree.query(mid, predicate="dwithin", distance=1e-4):

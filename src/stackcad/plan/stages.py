@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from itertools import combinations
 
+import numpy as np
 from shapely.ops import unary_union
 
 from ..errors import PlanError, fmt_point
-from ..model.sheetmap import SheetMap, WeldRequest
+from ..model.sheetmap import OUTSIDE, SheetMap, WeldRequest
 from ..process.constants import Process
 from ..process.ops import Op, Stage, fill_stage, operator_steps
 from ..simulate import simulate
@@ -173,8 +174,11 @@ def _blamed(group: list[Op], errors) -> list[Op]:
 def _joins_only_surplus(maps, parent: Op, release: Op, top: int, d: float) -> bool:
     """Whether the release's side holds only surplus, or only one body, at the sheets it frees."""
     left, right = side_points(parent.line, d, stations=7)
-    labels = {maps[i].label_at(p.x, p.y) for p in (left if release.side == "left" else right)
-              for i in range(release.sheet - 1, top + 1)}
+    points = np.array(left if release.side == "left" else right, dtype=object)
+    labels = set()
+    for i in range(release.sheet - 1, top + 1):  # label_at of every point, per sheet at once
+        found = maps[i].region_index.regions_at(points)
+        labels |= {OUTSIDE if k < 0 else maps[i].regions[k].label for k in found}
     bodies = {lab for lab in labels if isinstance(lab, str)}
     return not bodies or (len(bodies) == 1 and bodies == labels)
 
