@@ -24,6 +24,7 @@ from .arrangement import (
     Segment,
     junctions_of,
     samples,
+    samples_of,
     segments_of,
 )
 from .paths import (
@@ -139,14 +140,14 @@ class StagePlanner:
             return set()
         tree = STRtree([p for _, _, p in overlaps])
         covered = set()
-        for s in segments:
-            mid, lp, rp = samples(s.line)
-            for side, p in (("left", lp), ("right", rp)):
-                for body, i in self.surviving(s, side):
-                    for j in tree.query(p, predicate="intersects"):
-                        b, ii, _ = overlaps[int(j)]
-                        if b == body and ii == i:
-                            covered.add(int(j))
+        _, lps, rps = samples_of([s.line for s in segments])
+        for side, points in (("left", lps), ("right", rps)):
+            hits: dict[int, list[int]] = {}  # segment -> overlaps its sample on this side lies in
+            for k, j in zip(*tree.query(points, predicate="intersects").tolist()):
+                hits.setdefault(k, []).append(j)
+            for k, js in hits.items():
+                for body, i in self.surviving(segments[k], side):
+                    covered |= {j for j in js if overlaps[j][:2] == (body, i)}
         return covered
 
     def conversions(self, segments: list[Segment], overlaps, uncovered: set[int]) -> set[int]:
