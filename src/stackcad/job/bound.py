@@ -134,19 +134,22 @@ def design_bound(job: Job, machine: Machine, material: Material) -> DesignBound:
     return DesignBound(severs, releases, welds, sever_mm, release_mm, weld_mm)
 
 
-_LINES: dict[tuple, tuple] = {}
-LINES_KEPT = 8
-"""Stage sets whose boundary pieces ``_lines`` keeps: a compile's estimates and plans of the
-same stages share them (each is another Job over the same sheet maps)."""
+_LINES: dict[tuple, list] = {}
+"""The boundary pieces of each stage set of one design (``_LINES_OF``): a compile's estimates
+and plans of the same stages share them, each another Job over the same sheet maps."""
+_LINES_OF: list | None = None
 
 
 def _lines(job: Job) -> list[_Line]:
     """Every stage's boundary pieces, worked out once per design and stages (they do not
-    depend on the machine)."""
-    key = (id(job.sheet_maps), tuple((s.index, tuple(s.sheets)) for s in job.stages), job.process)
-    cached = _LINES.get(key)
-    if cached is not None and cached[0] is job.sheet_maps:  # held, so its id is not reused
-        return cached[1]
+    depend on the machine). Only the last design's are kept: its sheet maps stay alive."""
+    global _LINES_OF
+    if _LINES_OF is not job.sheet_maps:
+        _LINES.clear()
+        _LINES_OF = job.sheet_maps
+    key = (tuple((s.index, tuple(s.sheets)) for s in job.stages), job.process)
+    if key in _LINES:
+        return _LINES[key]
     out = []
     first_new = 0
     for stage in sorted(job.stages, key=lambda s: s.index):
@@ -156,9 +159,7 @@ def _lines(job: Job) -> list[_Line]:
             if req:
                 out.append(_line(seg, stage.index, stage.top, min(req), job.process.release_offset))
         first_new = stage.top + 1
-    _LINES[key] = (job.sheet_maps, out)
-    while len(_LINES) > LINES_KEPT:
-        del _LINES[next(iter(_LINES))]
+    _LINES[key] = out
     return out
 
 
