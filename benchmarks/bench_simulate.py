@@ -2,11 +2,16 @@
 
 A grid of objects, planned the way the planner plans them (docs/process.md): stepped pyramids
 of squares or discs (cut the base at its depth and release the inside, weld each level
-and release it outside and, above the level, inside), and columns under a larger top in
-the top sheet (cut the column, release the overhang's underside, cut the top, heal the
-column's sever in the top sheet). Each case must come out ok.
+and release it outside and, above the level, inside). Each case must come out ok.
 
-Run:  .venv/bin/python benchmarks/bench_simulate.py
+The grid also held columns under a larger top in the top sheet, in one stage: cut the
+column, release the overhang's underside, cut the top, heal the column's sever in the top
+sheet. That heal bridges its cut's kerf and the release's beside it, twice what a heal may
+close unless calibrated (docs/process.md, Operations: `heal_max_gap`), and the simulator refuses it:
+the planner puts such a top in a later stage. ``column`` is kept to show the refusal
+(``--columns``).
+
+Run:  .venv/bin/python benchmarks/bench_simulate.py [--columns]
 """
 
 from __future__ import annotations
@@ -93,7 +98,7 @@ class Bed:
         return maps
 
 
-def build() -> Bed:
+def build(columns: bool = False) -> Bed:
     bed = Bed()
     nx, ny = int(WIDTH // PITCH), int(HEIGHT // PITCH)
     for i in range(nx):
@@ -101,7 +106,7 @@ def build() -> Bed:
             k = i * ny + j
             cx, cy = (i + 0.5) * PITCH, (j + 0.5) * PITCH
             kind = "disc" if k % 2 else "square"
-            if k % 4 == 3:
+            if columns and k % 4 == 3:
                 bed.column(f"c{k}", kind, cx, cy, low=k % 3)
             else:
                 bed.pyramid(f"p{k}", kind, cx, cy, low=k % 3)
@@ -109,7 +114,9 @@ def build() -> Bed:
 
 
 def main() -> None:
-    bed = build()
+    import sys
+
+    bed = build(columns="--columns" in sys.argv)
     maps = bed.sheet_maps()
     regions = sum(len(m.regions) for m in maps)
     vertices = sum(shapely.get_num_coordinates(r.polygon) for m in maps for r in m.regions)
