@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Point, Polygon
+from shapely.geometry import LineString, Point
 
 from ..errors import fmt_point
 from ..model.sheetmap import SheetMap
@@ -94,11 +94,14 @@ def _trimmed(line: LineString, side: str, half: float, sheet_map: SheetMap, heal
 
 def along(line: LineString, parent) -> LineString:
     """``line`` run the way ``parent`` runs (path order may reverse a release, not its side)."""
-    coords = list(line.coords)
+    coords = shapely.get_coordinates(line)
     if len(coords) < 2 or parent.length == 0:
         return line
     if line.is_closed and parent.is_closed and len(coords) >= 4:
-        same = Polygon(coords).exterior.is_ccw == Polygon(list(parent.coords)).exterior.is_ccw
+        # GEOS's orientation of each ring as it stands, without building polygons of them
+        same = shapely.is_ccw(shapely.linearrings(coords)) == shapely.is_ccw(
+            shapely.linearrings(shapely.get_coordinates(parent))
+        )
         return line if same else LineString(coords[::-1])
     mid = line.length / 2
     a, b = line.interpolate(max(mid - 1e-3, 0.0)), line.interpolate(min(mid + 1e-3, line.length))
