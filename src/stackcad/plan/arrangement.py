@@ -173,9 +173,8 @@ class Arrangement:
         self.first_new = first_new
         self.sheets = list(range(0, self.top + 1))
         self._void = self._removed_surplus()
-        self._slivers: dict[int, Polygon] = {}
+        self._slivers: dict[int, tuple] = {}
         self._near_memo: dict[tuple, tuple] = {}
-        self._sliver_trees: dict[int, tuple] = {}
 
     # -- labels -------------------------------------------------------------------
     def _removed_surplus(self) -> list:
@@ -313,22 +312,20 @@ class Arrangement:
             sides.append([self._as_present(f, g) for f, g in zip(found, geoms)])
         return sides[0], sides[1]
 
-    def _sliver(self, sheet: int):
-        """The parts of an old sheet with the half kerf of surplus each kept (see ``near``)."""
+    def _sliver_parts(self, sheet: int) -> tuple[np.ndarray, STRtree]:
+        """The parts of an old sheet with the half kerf of surplus each kept (see ``near``),
+        one polygon each, and their tree."""
         if sheet not in self._slivers:
             parts = shapely.union_all(self._bodies(sheet)) if self._bodies(sheet) else Polygon()
-            self._slivers[sheet] = parts.buffer(self.process.kerf / 2)
-            shapely.prepare(self._slivers[sheet])
+            pieces = shapely.get_parts(parts.buffer(self.process.kerf / 2))
+            self._slivers[sheet] = (pieces, STRtree(pieces))
         return self._slivers[sheet]
 
     def _beyond_sliver(self, sheet: int, strips: np.ndarray) -> np.ndarray:
         """``strips`` less the slivered parts of an old sheet, each against only the parts it
         meets (against all of them at once, GEOS overlays every strip with the whole sheet:
         0.4 s for a campus of 100 buildings)."""
-        if sheet not in self._sliver_trees:
-            parts = shapely.get_parts(self._sliver(sheet))
-            self._sliver_trees[sheet] = (parts, STRtree(parts))
-        parts, tree = self._sliver_trees[sheet]
+        parts, tree = self._sliver_parts(sheet)
         out = strips.copy()
         si, pi = tree.query(strips, predicate="intersects")
         if len(si):

@@ -152,12 +152,11 @@ def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineSt
     A dent, not a spur out and back: path order would take a doubled stretch for a doubled cut."""
     rel = np.asarray(release.coords)
     par = np.asarray(shapely.segmentize(parent, SLIVER_STEP).coords)
-    pts = shapely.points(par)
     gap = distances_past(par, release, kerf + 1e-6)
     far = (gap > kerf + 1e-6) & (gap < 4 * kerf)  # farther: another part of the parent
     ring = is_ring(release)
-    at = np.zeros(len(pts))
-    at[far] = shapely.line_locate_point(release, pts[far])  # few: only near the parent's corners
+    at = np.zeros(len(par))
+    at[far] = shapely.line_locate_point(release, shapely.points(par[far]))  # few: near the parent's corners
     if not ring:
         far &= (at > 1e-6) & (at < release.length - 1e-6)
     vertex_far = distances_past(rel, parent, kerf + 1e-6) > kerf + 1e-6
