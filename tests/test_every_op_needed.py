@@ -220,6 +220,25 @@ def test_auto_plans_only_the_breaks_whose_estimate_could_pay(monkeypatch):
     assert options["[[0, 1, 2], [3]]"]["estimated"]  # 70 s: more than 5 s above the 60 s planned
 
 
+def test_auto_plans_a_second_break_only_where_it_could_save_a_plan_s_worth(monkeypatch):
+    """After a break planned at 60 s of the fewest stages' 100 s, one estimated at 63 s could
+    at best save 2 s (its estimate less the 5 % margin): under ``WORTH_A_PLAN`` (2.5 s), so
+    it is listed as estimated, not planned; one estimated at 62 s is planned."""
+    for second, planned in ((63.0, False), (62.0, True)):
+        cm = _stub(
+            monkeypatch,
+            {"auto": ([[0, 1, 2, 3]], 100.0), "[[0, 1], [2, 3]]": ([[0, 1], [2, 3]], 60.0),
+             "[[0], [1, 2, 3]]": ([[0], [1, 2, 3]], 61.0)},
+            {"[[0, 1], [2, 3]]": 58.0, "[[0], [1, 2, 3]]": second},
+        )
+        monkeypatch.setattr(cm, "_break_candidates", lambda job: [0, 1])
+        job = cm._weighed((None, [None] * 4), {})
+        assert [s.top for s in job.stages] == [1, 3]
+        assert ("[[0], [1, 2, 3]]" in cm.planned) == planned
+        options = {repr(o["stages"]): o for o in job.extras["stage_options"]}
+        assert bool(options["[[0], [1, 2, 3]]"].get("estimated")) != planned
+
+
 def test_auto_takes_a_break_that_saves_over_15_percent(monkeypatch):
     cm = _stub(monkeypatch, {"auto": ([[0, 1, 2]], 392.6), "[[0], [1, 2]]": ([[0], [1, 2]], 239.1),
                              "[[0, 1], [2]]": ([[0, 1], [2]], 380.0)})

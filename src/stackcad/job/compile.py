@@ -72,7 +72,15 @@ ESTIMATE_MARGIN = 0.05
 """Share of the fewest stages' time by which a break plan has come out faster than its
 estimate (``_estimated``) at most: 0.03 over the examples and the generated campuses
 (campus100), where the estimate was up to 0.13 too hopeful. A break is planned only where
-its estimate saves more than ``BREAK_SAVES`` less this, and could beat the best plan yet."""
+its estimate saves more than ``BREAK_SAVES`` less this, and could beat the best plan yet
+by ``WORTH_A_PLAN``."""
+
+WORTH_A_PLAN = 0.025
+"""Share of the fewest stages' time that a further break plan must be able to save against
+the best plan yet (its estimate less ``ESTIMATE_MARGIN``) to be planned: each plan is a
+whole compile: a third of air_hockey's and a quarter of campus's, which each planned a
+second break that came out 15 s and 143 s slower than the first. Estimates were at most
+0.023 too gloomy (campus100's sheet 1), so no plan this skips would have come out faster."""
 
 
 def _weighed(context, options) -> Job:
@@ -95,7 +103,10 @@ def _weighed(context, options) -> Job:
     for estimate, sheet in sorted(estimates, key=lambda es: es[0].all_seconds):
         groups = _groups(_breaks(fewest) | {sheet}, n)
         best_yet = min(t.all_seconds for _, t in tried)
-        if estimate.all_seconds >= min((1 - BREAK_SAVES) * t0.all_seconds + margin, best_yet + margin):
+        bar = (1 - BREAK_SAVES) * t0.all_seconds + margin  # the first break must pass it
+        if len(tried) > 1:
+            bar = min(bar, best_yet + margin - WORTH_A_PLAN * t0.all_seconds)
+        if estimate.all_seconds >= min(bar, best_yet + margin):
             guessed.append(_guess(groups, estimate))
             continue
         try:
