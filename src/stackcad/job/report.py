@@ -95,7 +95,17 @@ def fused_edges(job) -> list:
 def _fused(job):
     """(op, edge length, edge midpoint, what it joins) for every edge of every cut, weld and
     heal: a heal's healed body; a cut's or weld's set of (body, interface) it welds, read a
-    kerf off each side from the design's labels, less what releases take away."""
+    kerf off each side from the design's labels, less what releases take away. The labels
+    of an op's edges are read at once per sheet (``RegionIndex.regions_at``)."""
+    import numpy as np
+    import shapely
+
+    from ..model.sheetmap import OUTSIDE
+
+    def labels(sheet: int, xy: np.ndarray) -> list:
+        m = job.sheet_maps[sheet]
+        return [OUTSIDE if i < 0 else m.regions[i].label for i in m.region_index.regions_at(shapely.points(xy))]
+
     stage_top = {s.index: s.top for s in job.stages}
     released: dict[int, list[tuple[str, int]]] = {}
     for op in job.ops:
@@ -105,30 +115,39 @@ def _fused(job):
     for op in job.ops:
         if op.kind not in ("cut", "weld", "heal"):
             continue
-        top = stage_top[op.stage]
-        for (x0, y0), (x1, y1) in _edges(op):
-            seg = math.dist((x0, y0), (x1, y1))
-            if seg < 1e-9:
-                continue
-            nx, ny = -(y1 - y0) / seg, (x1 - x0) / seg
-            mx, my = (x0 + x1) / 2, (y0 + y1) / 2
-            if op.kind == "heal":
-                lab = job.sheet_maps[op.sheet].label_at(mx + probe * nx, my + probe * ny)
+        pts = np.asarray(list(op.points) + ([op.points[0]] if op.closed else []), dtype=float)
+        a, b = pts[:-1], pts[1:]
+        seg = np.hypot(*(b - a).T)
+        keep = seg >= 1e-9
+        a, b, seg = a[keep], b[keep], seg[keep]
+        if not len(seg):
+            continue
+        normal = np.column_stack([-(b[:, 1] - a[:, 1]), b[:, 0] - a[:, 0]]) / seg[:, None]
+        mid = (a + b) / 2
+        mids = [tuple(m) for m in mid.tolist()]
+        if op.kind == "heal":
+            for length, m, lab in zip(seg.tolist(), mids, labels(op.sheet, mid + probe * normal)):
                 if isinstance(lab, str):
-                    yield op, seg, (mx, my), lab
+                    yield op, length, m, lab
+            continue
+        top = stage_top[op.stage]
+        lo = op.sheet - 1 if op.kind == "weld" else op.sheet
+        welded = [set() for _ in mids]
+        for side, sgn in (("left", 1), ("right", -1)):
+            cut_off = min(min([i for s, i in released.get(op.id, []) if s == side], default=top), top)
+            if cut_off <= lo:
                 continue
-            lo = op.sheet - 1 if op.kind == "weld" else op.sheet
-            welded = set()
-            for side, sgn in (("left", 1), ("right", -1)):
-                px, py = mx + sgn * probe * nx, my + sgn * probe * ny
-                cut_off = min([i for s, i in released.get(op.id, []) if s == side], default=top)
-                for i in range(lo, min(top, cut_off)):
-                    a = job.sheet_maps[i].label_at(px, py)
-                    b = job.sheet_maps[i + 1].label_at(px, py)
-                    if isinstance(a, str) and a == b:
-                        welded.add((a, i))
-            if welded:
-                yield op, seg, (mx, my), welded
+            xy = mid + sgn * probe * normal
+            below = labels(lo, xy)
+            for i in range(lo, cut_off):
+                above = labels(i + 1, xy)
+                for k, (x, y) in enumerate(zip(below, above)):
+                    if isinstance(x, str) and x == y:
+                        welded[k].add((x, i))
+                below = above
+        for length, m, w in zip(seg.tolist(), mids, welded):
+            if w:
+                yield op, length, m, w
 
 
 def report(job, outcome=None) -> str:
