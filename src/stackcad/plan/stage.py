@@ -23,7 +23,6 @@ from .arrangement import (
     Arrangement,
     Segment,
     junctions_of,
-    samples,
     samples_of,
     segments_of,
 )
@@ -166,10 +165,10 @@ class StagePlanner:
         tree = STRtree([overlaps[j][2] for j in sorted(uncovered)])
         index = sorted(uncovered)
         candidates: dict[int, dict[int, tuple[bool, bool]]] = {}  # overlap -> {segment: (free, trims)}
-        for idx, s in enumerate(segments):
-            if s.kind != "cut" or s.k < max(1, self.first_new):
-                continue
-            mid, lp, rp = samples(s.line)
+        cuts = [idx for idx, s in enumerate(segments) if s.kind == "cut" and s.k >= max(1, self.first_new)]
+        _, lps, rps = samples_of([segments[idx].line for idx in cuts])
+        for idx, lp, rp in zip(cuts, lps, rps):
+            s = segments[idx]
             for side, p in (("left", lp), ("right", rp)):
                 near, i = self.fusion_sets(s, side, weld=True), s.k - 1
                 if fusion_kind(near[i], near[i + 1]) != "wanted":
@@ -564,13 +563,22 @@ def _one_edge(segments: list[Segment], found: set[int]) -> set[int]:
     """Of an overlap's edges (connected runs of segments) the shortest: one edge welds the
     overlap, and each welded edge also needs its release (a rim welded on its inner edge
     needs no weld, and no release, on its outer one)."""
-    runs: list[set[int]] = []
-    for idx in sorted(found):
-        line = segments[idx].line
-        touching = [r for r in runs if any(line.intersects(segments[j].line) for j in r)]
-        merged = {idx}.union(*touching)
-        runs = [r for r in runs if r not in touching] + [merged]
-    return min(runs, key=lambda r: (sum(segments[j].line.length for j in r), min(r)))
+    index = sorted(found)
+    lines = [segments[j].line for j in index]
+    root = list(range(len(index)))
+
+    def find(a: int) -> int:
+        while root[a] != a:
+            root[a] = root[root[a]]
+            a = root[a]
+        return a
+
+    for a, b in zip(*STRtree(lines).query(lines, predicate="intersects").tolist()):
+        root[find(a)] = find(b)
+    runs: dict[int, set[int]] = {}
+    for n, j in enumerate(index):
+        runs.setdefault(find(n), set()).add(j)
+    return min(runs.values(), key=lambda r: (sum(segments[j].line.length for j in sorted(r)), min(r)))
 
 
 def _is_body(label) -> bool:
