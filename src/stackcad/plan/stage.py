@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
 import shapely
 from shapely import STRtree
 from shapely.geometry import LineString, Polygon
@@ -563,22 +564,15 @@ def _one_edge(segments: list[Segment], found: set[int]) -> set[int]:
     """Of an overlap's edges (connected runs of segments) the shortest: one edge welds the
     overlap, and each welded edge also needs its release (a rim welded on its inner edge
     needs no weld, and no release, on its outer one)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
     index = sorted(found)
     lines = [segments[j].line for j in index]
-    root = list(range(len(index)))
-
-    def find(a: int) -> int:
-        while root[a] != a:
-            root[a] = root[root[a]]
-            a = root[a]
-        return a
-
-    for a, b in zip(*STRtree(lines).query(lines, predicate="intersects").tolist()):
-        root[find(a)] = find(b)
-    runs: dict[int, set[int]] = {}
-    for n, j in enumerate(index):
-        runs.setdefault(find(n), set()).add(j)
-    return min(runs.values(), key=lambda r: (sum(segments[j].line.length for j in sorted(r)), min(r)))
+    a, b = STRtree(lines).query(lines, predicate="intersects")
+    _, run_of = connected_components(coo_matrix((np.ones(len(a)), (a, b)), shape=(len(index),) * 2), directed=False)
+    runs = [{j for j, r in zip(index, run_of) if r == k} for k in set(run_of.tolist())]
+    return min(runs, key=lambda r: (sum(segments[j].line.length for j in sorted(r)), min(r)))
 
 
 def _is_body(label) -> bool:
