@@ -148,3 +148,21 @@ def test_the_widest_sliver_gap_is_what_every_point_says():
         assert width == pytest.approx(brute, abs=1e-9)
         width, _ = _widest_gap(release, parent, 0.8, within=0.3)  # exact above 0.3
         assert width == pytest.approx(brute, abs=1e-9) if brute > 0.3 else width <= 0.3
+
+
+def test_an_old_sheet_s_parts_are_grown_by_the_half_kerf_once():
+    """A strip beside a cut sheet finds a part within the half kerf of surplus the part kept
+    (0.1 mm here), not one beyond it; the grown parts are built once per sheet and distance,
+    and surplus is never among them."""
+    from shapely.geometry import box
+
+    from stackcad.model.sheetmap import Region, SheetMap
+
+    part, frame = box(10, 10, 20, 20), box(0, 0, 30, 30).difference(box(10, 10, 20, 20))
+    m = SheetMap(0, 0.0, 3.0, 30.0, 30.0, [Region("part", part), Region(None, frame)])
+    grown, labels = m.grown_index(0.1)
+    assert m.grown_index(0.1)[0] is grown and labels == ["part"]
+    strips = np.array([box(20.05, 12, 20.15, 18), box(20.15, 12, 20.25, 18)], dtype=object)
+    probe, region, area = grown.overlap_areas(strips)
+    assert probe.tolist() == [0] and region.tolist() == [0]
+    assert area[0] == pytest.approx(0.05 * 6, rel=1e-6)

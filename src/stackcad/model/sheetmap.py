@@ -83,6 +83,7 @@ class SheetMap:
     edges: list[ExactEdge] = field(default_factory=list)
     _index: RegionIndex | None = field(default=None, init=False, repr=False, compare=False)
     _boundaries: list | None = field(default=None, init=False, repr=False, compare=False)
+    _grown: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def work_area(self) -> Polygon:
@@ -107,6 +108,14 @@ class SheetMap:
         if self._index is None:
             self._index = RegionIndex([r.polygon for r in self.regions])
         return self._index
+
+    def grown_index(self, d: float) -> tuple[RegionIndex, list[str]]:
+        """The bodies' regions grown by ``d`` mm, indexed, and their labels; built once per
+        ``d`` (every stage and plan over this sheet once it is cut asks)."""
+        if d not in self._grown:
+            bodies = [r for r in self.regions if r.label is not None]
+            self._grown[d] = (RegionIndex([r.polygon.buffer(d) for r in bodies]), [r.label for r in bodies])
+        return self._grown[d]
 
     def label_at(self, x: float, y: float) -> str | None | object:
         """Label of the region containing (x, y); ``OUTSIDE`` off the work area."""

@@ -291,24 +291,29 @@ class Arrangement:
         sides = []
         for geoms in side_strips(lines, NEAR, shifts, junctions, reach=NEAR + self.process.kerf / 2):
             found = [[set() for _ in self.sheets] for _ in lines]
-            # sheets cut in an earlier stage carry half a kerf of surplus on each part,
-            # which stayed with the part when the surplus around it was taken out: a strip
-            # that comes that near a part touches it. That sliver is the part's, so the
-            # widening finds parts only (surplus it alone reaches lies beyond the sliver)
-            widened = shapely.buffer(geoms, self.process.kerf / 2) if self.first_new else geoms
             for sheet in self.sheets:
                 regions = self.maps[sheet].regions
                 old = sheet < self.first_new
-                # against the regions cut in small pieces: a strip beside one part then costs
-                # the same however many holes the surplus around it has
-                for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(widened if old else geoms)):
-                    if area > NEAR * 1e-3 and (regions[j].label is not None or not old):
-                        found[i][sheet].add(regions[j].label)
-                if old:  # surplus beyond the parts' slivers
-                    beyond = self._beyond_sliver(sheet, geoms)
-                    for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(beyond)):
-                        if area > NEAR * 1e-3 and regions[j].label is None:
-                            found[i][sheet].add(None)
+                if not old:
+                    # against the regions cut in small pieces: a strip beside one part then
+                    # costs the same however many holes the surplus around it has
+                    for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(geoms)):
+                        if area > NEAR * 1e-3:
+                            found[i][sheet].add(regions[j].label)
+                    continue
+                # sheets cut in an earlier stage carry half a kerf of surplus on each part,
+                # which stayed with the part when the surplus around it was taken out: a
+                # strip that comes that near a part touches it. That sliver is the part's:
+                # the parts grown by it are read for parts only (each sheet's grown once,
+                # not every strip widened: that was a campus's largest GEOS cost)
+                grown, labels = self.maps[sheet].grown_index(self.process.kerf / 2)
+                for i, j, area in zip(*grown.overlap_areas(geoms)):
+                    if area > NEAR * 1e-3:
+                        found[i][sheet].add(labels[j])
+                # surplus beyond the parts' slivers
+                for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(self._beyond_sliver(sheet, geoms))):
+                    if area > NEAR * 1e-3 and regions[j].label is None:
+                        found[i][sheet].add(None)
             sides.append([self._as_present(f, g) for f, g in zip(found, geoms)])
         return sides[0], sides[1]
 
