@@ -105,8 +105,10 @@ def side_strips(lines: list[LineString], width: float, shifts=None, junctions: s
         lb = shapely.union(side(np.full(len(idx), width)), side(-shift))
         rb = side(-(width + shift))
         caps = np.array([None] * len(idx), dtype=object)
-        for k, line in enumerate(opened):
-            ends = [Point(c).buffer(reach) for c in (line.coords[0], line.coords[-1]) if node_key(c) in junctions]
+        firsts = shapely.get_coordinates(shapely.get_point(opened, 0)).tolist()
+        lasts = shapely.get_coordinates(shapely.get_point(opened, -1)).tolist()
+        for k, (a, b) in enumerate(zip(firsts, lasts)):
+            ends = [Point(c).buffer(reach) for c in (a, b) if node_key(c) in junctions]
             if ends:
                 caps[k] = shapely.union_all(ends)
         has = np.array([c is not None for c in caps], dtype=bool)
@@ -276,9 +278,12 @@ class Arrangement:
         Worked out once per line, shift and junction ends: a stage's arrangement is noded
         again with its interior welds and spirals, and most segments stay as they were."""
         shifts = [0.0] * len(lines) if shifts is None else [float(d) for d in shifts]
+        arr = np.asarray(lines, dtype=object)
+        firsts = shapely.get_coordinates(shapely.get_point(arr, 0)).tolist()
+        lasts = shapely.get_coordinates(shapely.get_point(arr, -1)).tolist()
         keys = [
-            (line.wkb, d, node_key(line.coords[0]) in junctions, node_key(line.coords[-1]) in junctions)
-            for line, d in zip(lines, shifts)
+            (wkb, d, node_key(a) in junctions, node_key(b) in junctions)
+            for wkb, d, a, b in zip(shapely.to_wkb(arr).tolist(), shifts, firsts, lasts)
         ]
         todo = list(dict.fromkeys(k for k in keys if k not in self._near_memo))
         if todo:
