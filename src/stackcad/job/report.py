@@ -13,7 +13,6 @@ from the design's labels either side of it, minus what releases take away.
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from dataclasses import dataclass
 
@@ -332,8 +331,3 @@ def _stage_option_lines(job) -> list[str]:
             f"{o['total_seconds']:.0f} s{mark}"
         )
     return lines
-
-
-def _edges(op):
-    pts = list(op.points) + ([op.points[0]] if op.closed else [])
-    return zip(pts, pts[1:])
