@@ -350,10 +350,11 @@ class Arrangement:
 
     def _as_present(self, sets: list[set], strip) -> tuple:
         """Label sets per sheet, with surplus of old sheets that was taken out read as void."""
-        p = strip.representative_point() if not strip.is_empty else None
+        p = None  # made only where an old sheet asks (most stages have none)
         res = []
         for sheet, labs in enumerate(sets):
-            if sheet < self.first_new and labs <= {None} and p is not None:
+            if sheet < self.first_new and labs <= {None} and not strip.is_empty:
+                p = p or strip.representative_point()
                 labs = {self.label(sheet, p)}
             res.append(frozenset(labs) if labs else frozenset({None}))
         return tuple(res)
