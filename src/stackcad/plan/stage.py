@@ -527,7 +527,7 @@ class StagePlanner:
         return None
 
     def _op(self, kind: str, sheet: int, path: LineString, side=None, parent=None, note="") -> Op:
-        pts = list(path.coords)
+        pts = shapely.get_coordinates(path).tolist()  # one array, not a tuple per vertex
         closed = is_ring(path)
         if closed:
             pts = pts[:-1]

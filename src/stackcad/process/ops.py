@@ -23,7 +23,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal, Sequence
 
-from shapely.geometry import LinearRing, LineString
+import numpy as np
+import shapely
+from shapely.geometry import LineString
 
 Kind = Literal["cut", "weld", "release", "heal"]
 Side = Literal["left", "right"]
@@ -52,10 +54,12 @@ class Op:
     @property
     def line(self) -> LineString:
         """The path as shapely geometry (a closed path returns to its start)."""
-        pts = list(self.points)
-        if self.closed:
-            return LinearRing(pts) if len(pts) >= 3 else LineString(pts)
-        return LineString(pts)
+        if len(self.points) < 2:
+            return LineString(list(self.points))
+        pts = np.asarray(self.points, dtype=float)  # one array: the geometry made at once, not per vertex
+        if self.closed and len(pts) >= 3:
+            return shapely.linearrings(pts)
+        return shapely.linestrings(pts)
 
     @property
     def length(self) -> float:

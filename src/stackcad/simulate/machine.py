@@ -391,7 +391,7 @@ def _path(op: Op) -> LineString:
     pts = list(op.points)
     if op.closed and len(pts) >= 3 and pts[0] != pts[-1]:
         pts.append(pts[0])
-    return LineString(pts)
+    return shapely.linestrings(np.asarray(pts, dtype=float)) if len(pts) >= 2 else LineString(pts)
 
 
 def _trim(line: LineString, d: float) -> LineString:
