@@ -117,19 +117,14 @@ def side_strips(lines: list[LineString], width: float, shifts=None, junctions: s
     return left, right
 
 
-def samples(line: LineString) -> tuple[Point, Point, Point]:
-    """The middle of a segment's longest edge, and points just left and right of it.
+def samples_of(lines: list[LineString]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per line, the middle of its longest edge and points just left and right of it, as
+    three arrays of Points (made at once: one Point at a time cost a campus's arrangement
+    more than choosing the edges).
 
     The longest edge keeps the samples away from vertices, where left and right of a
     corner would read the wrong cells.
     """
-    mids, lefts, rights = samples_of([line])
-    return mids[0], lefts[0], rights[0]
-
-
-def samples_of(lines: list[LineString]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``samples`` of every line, as three arrays of Points (made at once: one Point at a
-    time cost a campus's arrangement more than choosing the edges)."""
     xy, owner = shapely.get_coordinates(np.asarray(lines, dtype=object), return_index=True)
     starts = np.searchsorted(owner, np.arange(len(lines)))
     ends = np.append(starts[1:], len(owner))
