@@ -166,3 +166,21 @@ def test_an_old_sheet_s_parts_are_grown_by_the_half_kerf_once():
     probe, region, area = grown.overlap_areas(strips)
     assert probe.tolist() == [0] and region.tolist() == [0]
     assert area[0] == pytest.approx(0.05 * 6, rel=1e-6)
+
+
+def test_the_design_bound_s_boundary_pieces_are_worked_out_once_per_design_and_stages(monkeypatch):
+    """Every estimate and plan of a compile is another Job over the same sheet maps: the
+    bound's boundary pieces are kept on the maps, not per Job, and new maps get their own."""
+    import stackcad.job.bound as bound
+
+    built = _counting(monkeypatch, bound, "Arrangement")
+    stack = slider()
+    job = stack.compile(stages=[[0, 1], [2]])
+    first = len(built)
+    assert first == 2  # one arrangement per stage, for every estimate and plan of that set
+    job.timing()
+    dataclasses.replace(job, ops=[]).timing()
+    assert len(built) == first
+    again = slider().compile(stages=[[0, 1], [2]])  # the same design, new maps
+    assert len(built) == first + 2
+    assert again.timing().design.seconds == pytest.approx(job.timing().design.seconds)

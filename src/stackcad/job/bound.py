@@ -134,22 +134,17 @@ def design_bound(job: Job, machine: Machine, material: Material) -> DesignBound:
     return DesignBound(severs, releases, welds, sever_mm, release_mm, weld_mm)
 
 
-_LINES: dict[tuple, list] = {}
-"""The boundary pieces of each stage set of one design (``_LINES_OF``): a compile's estimates
-and plans of the same stages share them, each another Job over the same sheet maps."""
-_LINES_OF: list | None = None
-
-
 def _lines(job: Job) -> list[_Line]:
     """Every stage's boundary pieces, worked out once per design and stages (they do not
-    depend on the machine). Only the last design's are kept: its sheet maps stay alive."""
-    global _LINES_OF
-    if _LINES_OF is not job.sheet_maps:
-        _LINES.clear()
-        _LINES_OF = job.sheet_maps
-    key = (tuple((s.index, tuple(s.sheets)) for s in job.stages), job.process)
-    if key in _LINES:
-        return _LINES[key]
+    depend on the machine). Kept on the top sheet map, so they live as long as the design:
+    a compile's estimates and plans are each another Job over the same maps."""
+    if not job.sheet_maps:
+        return []
+    maps = job.sheet_maps
+    key = ("bound lines", tuple(map(id, maps)), tuple((s.index, tuple(s.sheets)) for s in job.stages), job.process)
+    cached = maps[-1].derived.get(key)
+    if cached is not None:
+        return cached
     out = []
     first_new = 0
     for stage in sorted(job.stages, key=lambda s: s.index):
@@ -159,7 +154,7 @@ def _lines(job: Job) -> list[_Line]:
             if req:
                 out.append(_line(seg, stage.index, stage.top, min(req), job.process.release_offset))
         first_new = stage.top + 1
-    _LINES[key] = out
+    maps[-1].derived[key] = out
     return out
 
 

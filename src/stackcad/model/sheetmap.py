@@ -84,6 +84,9 @@ class SheetMap:
     _index: RegionIndex | None = field(default=None, init=False, repr=False, compare=False)
     _boundaries: list | None = field(default=None, init=False, repr=False, compare=False)
     _grown: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    """What later steps work out from the design this map belongs to, kept as long as it lives
+    (``stackcad.job.bound``'s boundary pieces), keyed by the maps it was worked out from."""
 
     @property
     def work_area(self) -> Polygon:
