@@ -155,7 +155,7 @@ def test_the_simulator_refuses_a_release_whose_sliver_does_not_evaporate(wide_he
 class _Timed:
     """A stand-in Job for the stage weighing: its stages, ops and time, nothing else."""
 
-    def __init__(self, groups, seconds, releases=10):
+    def __init__(self, groups, seconds, releases=10, bound=None):
         from types import SimpleNamespace
 
         from stackcad.process.ops import Op
@@ -171,34 +171,48 @@ class _Timed:
         ]
         self.extras = {}
         self.seconds = seconds
+        self.bound = seconds if bound is None else bound  # what no order of its paths beats
 
     def timing(self):
         from types import SimpleNamespace
 
-        return SimpleNamespace(all_seconds=self.seconds, total=SimpleNamespace(seconds=self.seconds), manual_steps=0)
+        total = SimpleNamespace(seconds=self.seconds, bound=self.bound)
+        return SimpleNamespace(all_seconds=self.seconds, total=total, manual_steps=0, manual_seconds=0.0)
 
 
-def _stub(monkeypatch, times: dict, estimates: dict | None = None):
-    """compile's weighing over stand-in plans: ``times`` per stages planned, ``estimates``
-    per stages estimated (default: every break estimated at no time, so each is planned)."""
+def _stub(monkeypatch, times: dict, estimates: dict | None = None, ordered: dict | None = None):
+    """compile's weighing over stand-in plans: ``times`` per stages planned (groups, seconds,
+    and optionally the bound no order of its paths beats), ``estimates`` per stages estimated
+    (default: every break estimated at no time, so each is planned), ``ordered`` the seconds
+    per stages once their paths are ordered (default: as planned). ``planned`` lists what was
+    planned, ``finished`` what was ordered."""
     import stackcad.job.compile as compile_module
 
-    planned = []
+    planned, finished = [], []
 
-    def compiled(context, stages, options):
+    def compiled(context, stages, options, ordered_now=True):
         key = "auto" if stages == "auto" else repr(stages)
         planned.append(key)
-        groups, seconds = times[key]
-        return _Timed(groups, seconds)
+        groups, seconds, *bound = times[key]
+        job = _Timed(groups, seconds, bound=bound[0] if bound else None)
+        job.key = key
+        return finish(context, job) if ordered_now else job
+
+    def finish(context, job):
+        finished.append(job.key)
+        job.seconds = (ordered or {}).get(job.key, job.seconds)
+        return job
 
     def estimated(fewest, t0, breaks):
         groups = compile_module._groups(breaks, len(fewest.sheet_maps))
         seconds = (estimates or {}).get(repr(groups), 0.0)
         return compile_module._Estimate(seconds, 1, seconds)
 
-    monkeypatch.setattr(compile_module, "_compiled", compiled)
+    monkeypatch.setattr(compile_module, "_compiled", lambda c, st, o, ordered=True: compiled(c, st, o, ordered))
+    monkeypatch.setattr(compile_module, "_finished", finish)
+    monkeypatch.setattr(compile_module, "_as_planned", lambda job: job.timing())
     monkeypatch.setattr(compile_module, "_estimated", estimated)
-    compile_module.planned = planned
+    compile_module.planned, compile_module.finished = planned, finished
     return compile_module
 
 
@@ -254,6 +268,26 @@ def test_auto_keeps_the_fewest_stages_when_a_break_saves_less(monkeypatch):
     assert [s.top for s in job.stages] == [2]
     assert [(o["stages"], o["chosen"]) for o in job.extras["stage_options"]] == [
         ([[0, 1, 2]], True), ([[0], [1, 2]], False)]
+
+
+def test_auto_orders_the_fewest_stages_only_where_they_could_be_chosen(monkeypatch):
+    """The fewest stages take 100 s as planned, and no order of their paths gets them under
+    80 s. A break of 60 s saves 15 % of any of them (under 68 s): taken, the fewest stages'
+    paths never ordered, their entry marked so. A break of 70 s might not: the fewest stages
+    are ordered (95 s) and weighed as delivered; 70 s still saves 15 % of 95 s."""
+    for brk, ordered in ((60.0, False), (70.0, True)):
+        cm = _stub(
+            monkeypatch,
+            {"auto": ([[0, 1, 2]], 100.0, 80.0), "[[0], [1, 2]]": ([[0], [1, 2]], brk)},
+            ordered={"auto": 95.0},
+        )
+        job = cm._weighed((None, [None] * 3), {})
+        assert [s.top for s in job.stages] == [0, 2]
+        assert ("auto" in cm.finished) == ordered and "[[0], [1, 2]]" in cm.finished
+        fewest = job.extras["stage_options"][0]
+        assert fewest["stages"] == [[0, 1, 2]] and not fewest["chosen"]
+        assert fewest["total_seconds"] == (95.0 if ordered else 100.0)
+        assert fewest.get("ordered", True) == ordered
 
 
 def test_fastest_also_moves_a_break(monkeypatch):

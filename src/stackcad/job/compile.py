@@ -16,7 +16,7 @@ from ..process.progress import note, step
 from ..process.ops import Stage
 from .bound import design_bound
 from .job import Job
-from .order.ordering import TIMED, escalated
+from .order.ordering import TIMED, escalated, merged_time
 from .provenance import provenance
 from .report import fused_edges, weld_length_in
 
@@ -70,7 +70,7 @@ path: elsewhere no break could save ``BREAK_SAVES``, and each try is a whole pla
 
 ESTIMATE_MARGIN = 0.05
 """Share of the fewest stages' time by which a break plan has come out faster than its
-estimate (``_estimated``) at most: 0.03 over the examples and the generated campuses
+estimate (``_estimated``) at most: 0.02 over the examples and the generated campuses
 (campus100), where the estimate was up to 0.13 too hopeful. A break is planned only where
 its estimate saves more than ``BREAK_SAVES`` less this, and could beat the best plan yet
 by ``WORTH_A_PLAN``."""
@@ -80,7 +80,7 @@ WORTH_A_PLAN = 0.025
 the best plan yet (its estimate less ``ESTIMATE_MARGIN``) to be planned: each plan is a
 whole compile: a third of air_hockey's and a quarter of campus's, which each planned a
 second break that came out 15 s and 143 s slower than the first. Estimates were at most
-0.023 too gloomy (campus100's sheet 1), so no plan this skips would have come out faster."""
+0.020 too gloomy (campus100's sheet 1), so no plan this skips would have come out faster."""
 
 
 def _weighed(context, options) -> Job:
@@ -88,15 +88,18 @@ def _weighed(context, options) -> Job:
     more than ``BREAK_SAVES`` of the job's time; ``extras["stage_options"]`` lists the plans
     weighed. Each break is estimated first (``_estimated``), and planned, most promising
     first, only while its estimate could pass the bar and beat the best plan yet: each plan
-    is a whole compile."""
+    is a whole compile. The fewest stages' paths are ordered only where that plan could be
+    chosen: a break that saves ``BREAK_SAVES`` against the least time any order of them
+    takes (``merged_time``'s bound) is taken without it."""
     n, order = len(context[1]), context[-1]
     if order == "auto":  # the thorough search only for the plan chosen
         context = (*context[:-1], "fast")
-    fewest = _compiled(context, "auto", options)
+    fewest = _compiled(context, "auto", options, ordered=False)
     sheets = _break_candidates(fewest)
     if not sheets:
+        fewest = _finished(context, fewest)
         return escalated(fewest) if order == "auto" else fewest
-    t0 = _timed(fewest)
+    t0 = _as_planned(fewest)  # the estimates' measure: its paths as the planner left them
     tried, guessed = [(fewest, t0)], []
     margin = ESTIMATE_MARGIN * t0.all_seconds
     estimates = [(_estimated(fewest, t0, _breaks(fewest) | {s}), s) for s in sheets]
@@ -114,14 +117,26 @@ def _weighed(context, options) -> Job:
         except PlanError:
             continue
         tried.append((job, _timed(job)))
-    best, t = min(tried, key=lambda jt: jt[1].all_seconds)
-    if t.all_seconds >= (1 - BREAK_SAVES) * t0.all_seconds:
-        best, t = fewest, t0
+    best, t = min(tried[1:] or tried, key=lambda jt: jt[1].all_seconds)
+    floor = t0.total.bound + t0.manual_seconds  # the fewest stages' time, however ordered
+    ordered = not (best is not fewest and t.all_seconds < (1 - BREAK_SAVES) * floor)
+    if ordered:  # it could be chosen: weighed as it would be delivered
+        fewest = _finished(context, fewest)
+        t0 = _timed(fewest)
+        tried[0] = (fewest, t0)
+        best, t = min(tried, key=lambda jt: jt[1].all_seconds)
+        if t.all_seconds >= (1 - BREAK_SAVES) * t0.all_seconds:
+            best, t = fewest, t0
     if order == "auto" and escalated(best, t).extras["order"]["search"] == "thorough":
         tried = [(job, _timed(best) if job is best else t) for job, t in tried]  # its time as ordered
-    weighed = [_option(job, t, job is best) for job, t in tried] + guessed
+    weighed = [_option(job, t, job is best, ordered or job is not fewest) for job, t in tried] + guessed
     best.extras = {**best.extras, "stage_options": weighed}
     return best
+
+
+def _as_planned(job: Job):
+    """The time of ``job`` before its paths are ordered (``merged_time``)."""
+    return merged_time(job)
 
 
 @dataclass(frozen=True)
@@ -136,13 +151,16 @@ class _Estimate:
 def _estimated(fewest: Job, t0, breaks: set[int]) -> _Estimate:
     """The time of a plan with stages ending at ``breaks``, guessed without planning it: its
     design's bound (``stackcad.job.bound``) at the fewest stages' laser time over their bound, and
-    one operator step more than they take. Measured against the plans: within 0.03 of the
-    fewest stages' time where too gloomy, up to 0.13 too hopeful (``ESTIMATE_MARGIN``)."""
+    one operator step more than they take. That laser time is ``t0``'s at best (cutting, pierces,
+    the travel's bound: ``RunTime.bound``), which their paths need not be ordered for, and no
+    order beats. Measured against every single break's plan of the examples and the generated
+    campuses: within 0.02 of the fewest stages' time where too gloomy (campus100's sheet 1),
+    up to 0.13 too hopeful (campus's sheet 0; ``ESTIMATE_MARGIN``)."""
     n = len(fewest.sheet_maps)
     stages = [Stage(i, list(range(top + 1))) for i, top in enumerate(sorted(breaks) + [n - 1])]
     probe = dataclasses.replace(fewest, stages=stages, ops=[])
     bound = design_bound(probe, as_machine(None, fewest.machine), as_material(None, fewest.material)).seconds
-    laser = bound * t0.total.seconds / t0.design.seconds if t0.design.seconds > 0 else t0.total.seconds
+    laser = bound * t0.total.bound / t0.design.seconds if t0.design.seconds > 0 else t0.total.bound
     steps = t0.manual_steps + 1
     return _Estimate(laser, steps, laser + steps * t0.step_seconds)
 
@@ -230,20 +248,23 @@ def _groups(breaks: set[int], n: int) -> list[list[int]]:
     return groups
 
 
-def _option(job: Job, t, chosen: bool) -> dict:
-    """One ``extras["stage_options"]`` entry: a plan tried, with its time ``t`` (a JobTime)."""
+def _option(job: Job, t, chosen: bool, ordered: bool = True) -> dict:
+    """One ``extras["stage_options"]`` entry: a plan tried, with its time ``t`` (a JobTime);
+    ``ordered``: False where its paths were left in the planner's order."""
     return {
         "stages": _groups(_breaks(job), len(job.sheet_maps)),
         "laser_seconds": round(t.total.seconds, 1),
         "manual_steps": t.manual_steps,
         "total_seconds": round(t.all_seconds, 1),
         "chosen": chosen,
+        **({} if ordered else {"ordered": False}),
     }
 
 
-def _compiled(context, stages, options) -> Job:
-    """The rest of compile_stack for one choice of stages."""
-    stack, maps, bodies, process, material_name, machine_name, subkerf, requests, order = context
+def _compiled(context, stages, options, ordered: bool = True) -> Job:
+    """The rest of compile_stack for one choice of stages; ``ordered``: False to leave the
+    paths in the planner's order and the weld requests unmeasured (``_finished`` does both)."""
+    stack, maps, bodies, process, material_name, machine_name, subkerf, requests, _ = context
     with step(f"planning stages of {len(maps)} sheets"):
         ops, stage_list, warnings = plan(maps, process, stages=stages, requests=requests, **options)
         note(f"{len(ops)} ops in {len(stage_list)} stage{'s' if len(stage_list) != 1 else ''}")
@@ -259,7 +280,14 @@ def _compiled(context, stages, options) -> Job:
         provenance=provenance(),
     )
     job.warnings = subkerf + warnings
-    job.optimise(order)  # paths ordered inside every pen, doubled cuts merged (stackcad.job.order)
+    return _finished(context, job) if ordered else job
+
+
+def _finished(context, job: Job) -> Job:
+    """``job`` with its paths ordered inside every pen and doubled cuts merged
+    (``stackcad.job.order``), and the weld requests it delivers in ``extras``."""
+    requests, order = context[-2], context[-1]
+    job.optimise(order)
     if requests:
         fused = fused_edges(job)  # once for every request
         job.extras = {**job.extras, "weld_requests": [_delivered(job, r, fused) for r in requests]}

@@ -325,7 +325,12 @@ def _stage_option_lines(job) -> list[str]:
     lines = ["stage plans tried (laser time + manual steps; \"auto\" takes a break that saves over 15 %):"]
     for o in options:
         groups = " | ".join(",".join(str(s) for s in g) for g in o["stages"])
-        mark = "  <- chosen" if o["chosen"] else "  (estimated, not planned)" if o.get("estimated") else ""
+        mark = (
+            "  <- chosen" if o["chosen"]
+            else "  (estimated, not planned)" if o.get("estimated")
+            else "  (paths in the planner's order: not ordered, as it could not be chosen)"
+            if o.get("ordered") is False else ""
+        )
         lines.append(
             f"  sheets {groups}: {o['laser_seconds']:.0f} s laser + {o['manual_steps']} steps = "
             f"{o['total_seconds']:.0f} s{mark}"

@@ -78,7 +78,6 @@ def optimise(job: "Job", order: str = "auto") -> "Job":
     from ..timing import job_time
 
     check_order(order)
-    ops = job.ops
     try:
         result = order_ops(job, thorough=order == "thorough")
     except StackError as e:  # e.g. a pen faster than the machine: export will say so
@@ -121,6 +120,18 @@ def escalated(job: "Job", t=None) -> "Job":
         log.info("path order: the thorough search found no faster job")
         job.ops = ops
     return job
+
+
+def merged_time(job: "Job"):
+    """The time (a ``JobTime``) of ``job`` with its doubled cuts merged as ``order_ops``
+    merges them and its paths in the planner's order, not ordered: ``total.seconds`` is what
+    the order starts from, and ``total.bound`` (cutting, pierces, the travel's bound) what no
+    order of those paths beats. For weighing a stage plan without ordering it
+    (``stackcad.job.compile``)."""
+    from ..timing import job_time
+
+    merged_ops, merged, _ = merge_overlaps(job.ops, job.pen_plan())
+    return job_time(dataclasses.replace(job, ops=merged_ops) if merged else job)
 
 
 def check_order(order: str) -> None:
