@@ -217,7 +217,7 @@ def _stub(monkeypatch, times: dict, estimates: dict | None = None, ordered: dict
 
 
 def test_auto_plans_only_the_breaks_whose_estimate_could_pay(monkeypatch):
-    """A break estimated to save under 10 % is listed, estimated, and not planned; of the
+    """A break estimated to save under 12.5 % is listed, estimated, and not planned; of the
     rest, the most promising is planned first, and one estimated well above it is not."""
     cm = _stub(
         monkeypatch,
@@ -231,14 +231,14 @@ def test_auto_plans_only_the_breaks_whose_estimate_could_pay(monkeypatch):
     options = {repr(o["stages"]): o for o in job.extras["stage_options"]}
     assert options["[[0, 1], [2, 3]]"]["chosen"] and not options["[[0, 1], [2, 3]]"].get("estimated")
     assert options["[[0], [1, 2, 3]]"]["estimated"] and options["[[0], [1, 2, 3]]"]["total_seconds"] == 92.0
-    assert options["[[0, 1, 2], [3]]"]["estimated"]  # 70 s: more than 5 s above the 60 s planned
+    assert options["[[0, 1, 2], [3]]"]["estimated"]  # 70 s: more than 2.5 s above the 60 s planned
 
 
 def test_auto_plans_a_second_break_only_where_it_could_save_a_plan_s_worth(monkeypatch):
-    """After a break planned at 60 s of the fewest stages' 100 s, one estimated at 63 s could
-    at best save 2 s (its estimate less the 5 % margin): under ``WORTH_A_PLAN`` (2.5 s), so
-    it is listed as estimated, not planned; one estimated at 62 s is planned."""
-    for second, planned in ((63.0, False), (62.0, True)):
+    """After a break planned at 60 s of the fewest stages' 100 s, one estimated at 61 s could
+    at best save 1.5 s (its estimate less the 2.5 % margin): under ``WORTH_A_PLAN`` (2.5 s),
+    so it is listed as estimated, not planned; one estimated at 59.9 s is planned."""
+    for second, planned in ((61.0, False), (59.9, True)):
         cm = _stub(
             monkeypatch,
             {"auto": ([[0, 1, 2, 3]], 100.0), "[[0, 1], [2, 3]]": ([[0, 1], [2, 3]], 60.0),

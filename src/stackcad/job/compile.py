@@ -68,19 +68,21 @@ can spare (the cuts below it then fuse nothing above), are at least this share o
 path: elsewhere no break could save ``BREAK_SAVES``, and each try is a whole plan."""
 
 
-ESTIMATE_MARGIN = 0.05
-"""Share of the fewest stages' time by which a break plan has come out faster than its
-estimate (``_estimated``) at most: 0.02 over the examples and the generated campuses
-(campus100), where the estimate was up to 0.13 too hopeful. A break is planned only where
-its estimate saves more than ``BREAK_SAVES`` less this, and could beat the best plan yet
-by ``WORTH_A_PLAN``."""
+ESTIMATE_MARGIN = 0.025
+"""Share of the fewest stages' time by which a break plan may come out faster than its
+estimate (``_estimated``): at most 0.017 over every single break of the examples and the
+generated campuses (campus100's sheet 1), where the estimate was up to 0.14 too hopeful.
+A break is planned only where its estimate saves more than ``BREAK_SAVES`` less this, and
+could beat the best plan yet by ``WORTH_A_PLAN``. (0.05 while the estimate was calibrated on
+the ordered time, up to 0.03 too gloomy: at 0.05 now, air_hockey plans a second break that
+loses.)"""
 
 WORTH_A_PLAN = 0.025
 """Share of the fewest stages' time that a further break plan must be able to save against
 the best plan yet (its estimate less ``ESTIMATE_MARGIN``) to be planned: each plan is a
 whole compile: a third of air_hockey's and a quarter of campus's, which each planned a
 second break that came out 15 s and 143 s slower than the first. Estimates were at most
-0.020 too gloomy (campus100's sheet 1), so no plan this skips would have come out faster."""
+0.017 too gloomy (campus100's sheet 1), so no plan this skips would have come out faster."""
 
 
 def _weighed(context, options) -> Job:
@@ -151,11 +153,10 @@ class _Estimate:
 def _estimated(fewest: Job, t0, breaks: set[int]) -> _Estimate:
     """The time of a plan with stages ending at ``breaks``, guessed without planning it: its
     design's bound (``stackcad.job.bound``) at the fewest stages' laser time over their bound, and
-    one operator step more than they take. That laser time is ``t0``'s at best (cutting, pierces,
-    the travel's bound: ``RunTime.bound``), which their paths need not be ordered for, and no
-    order beats. Measured against every single break's plan of the examples and the generated
-    campuses: within 0.02 of the fewest stages' time where too gloomy (campus100's sheet 1),
-    up to 0.13 too hopeful (campus's sheet 0; ``ESTIMATE_MARGIN``)."""
+    one operator step more than they take. That laser time is ``t0``'s cutting and pierces
+    (``merged_time``), which their paths need not be ordered for, and no order beats. Measured against every single break's plan of the examples and the generated
+    campuses: within 0.017 of the fewest stages' time where too gloomy (campus100's sheet 1),
+    up to 0.14 too hopeful (campus's sheet 0; ``ESTIMATE_MARGIN``)."""
     n = len(fewest.sheet_maps)
     stages = [Stage(i, list(range(top + 1))) for i, top in enumerate(sorted(breaks) + [n - 1])]
     probe = dataclasses.replace(fewest, stages=stages, ops=[])

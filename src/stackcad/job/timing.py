@@ -225,8 +225,10 @@ def describe(t: RunTime) -> str:
     )
 
 
-def job_time(job: "Job", machine=None, material=None) -> JobTime:
-    """The time of ``job`` on ``machine`` (profile, name or path; default: the job's), by stage."""
+def job_time(job: "Job", machine=None, material=None, travel_bound: bool = True) -> JobTime:
+    """The time of ``job`` on ``machine`` (profile, name or path; default: the job's), by stage.
+    ``travel_bound``: False to count the travel's lower bound as zero (``run_time``'s ``bound``:
+    the bound is then cutting and pierces alone, and cheaper)."""
     from ..machine.profiles import as_machine, as_material
     from .bound import design_bound
 
@@ -234,7 +236,7 @@ def job_time(job: "Job", machine=None, material=None) -> JobTime:
     by_stage: dict[int, RunTime] = {}
     for pen_set in job.pen_plan(machine, material):
         i = pen_set.stage.index
-        by_stage[i] = by_stage.get(i, RunTime()) + run_time(pen_set, machine)
+        by_stage[i] = by_stage.get(i, RunTime()) + run_time(pen_set, machine, bound=travel_bound)
     defocus = job.process.heal_defocus
     manual = tuple(
         (s.index, len(stage_steps(job.stages, s, job.thicknesses, _heals(job, s), defocus, machine.per_pen_z)))

@@ -125,13 +125,13 @@ def escalated(job: "Job", t=None) -> "Job":
 def merged_time(job: "Job"):
     """The time (a ``JobTime``) of ``job`` with its doubled cuts merged as ``order_ops``
     merges them and its paths in the planner's order, not ordered: ``total.seconds`` is what
-    the order starts from, and ``total.bound`` (cutting, pierces, the travel's bound) what no
-    order of those paths beats. For weighing a stage plan without ordering it
-    (``stackcad.job.compile``)."""
+    the order starts from, and ``total.bound`` (cutting and pierces: the travel's own bound
+    would cost a Delaunay triangulation of every path) what no order of those paths beats.
+    For weighing a stage plan without ordering it (``stackcad.job.compile``)."""
     from ..timing import job_time
 
     merged_ops, merged, _ = merge_overlaps(job.ops, job.pen_plan())
-    return job_time(dataclasses.replace(job, ops=merged_ops) if merged else job)
+    return job_time(dataclasses.replace(job, ops=merged_ops) if merged else job, travel_bound=False)
 
 
 def check_order(order: str) -> None:
