@@ -208,7 +208,8 @@ def _stub(monkeypatch, times: dict, estimates: dict | None = None, ordered: dict
         seconds = (estimates or {}).get(repr(groups), 0.0)
         return compile_module._Estimate(seconds, 1, seconds)
 
-    monkeypatch.setattr(compile_module, "_compiled", lambda c, st, o, ordered=True: compiled(c, st, o, ordered))
+    monkeypatch.setattr(compile_module, "_compiled", lambda c, st, o, ordered=True, rounds=None: compiled(c, st, o, ordered))
+    monkeypatch.setattr(compile_module, "_drafted", lambda c, rounds: None)  # planned and simulated at once
     monkeypatch.setattr(compile_module, "_finished", finish)
     monkeypatch.setattr(compile_module, "_as_planned", lambda job: job.timing())
     monkeypatch.setattr(compile_module, "_estimated", estimated)
@@ -288,6 +289,42 @@ def test_auto_orders_the_fewest_stages_only_where_they_could_be_chosen(monkeypat
         assert fewest["stages"] == [[0, 1, 2]] and not fewest["chosen"]
         assert fewest["total_seconds"] == (95.0 if ordered else 100.0)
         assert fewest.get("ordered", True) == ordered
+
+
+def test_auto_weighs_the_fewest_stages_as_drafted_where_a_break_clearly_pays(monkeypatch):
+    """The fewest stages' draft (not simulated) takes 100 s, at least 80 s whatever the
+    order. A break of 60 s saves 15 % of that: taken, the draft never simulated nor ordered.
+    A break of 70 s might not: the fewest stages are planned and simulated (from the draft's
+    stage plans), ordered, and weighed as delivered. Where that plan needs a break the draft
+    did not have (it failed), the weighing starts again from the plan that passed."""
+    import stackcad.job.compile as cm
+
+    def drafting(groups, seconds, bound):
+        def drafted(context, rounds):
+            job = _Timed(groups, seconds, bound=bound)
+            job.key = "draft"
+            job.__dict__[cm.DRAFT] = True
+            return job
+        return drafted
+
+    for brk, judged in ((60.0, False), (70.0, True)):
+        m = _stub(monkeypatch, {"auto": ([[0, 1, 2]], 100.0), "[[0], [1, 2]]": ([[0], [1, 2]], brk)})
+        monkeypatch.setattr(m, "_drafted", drafting([[0, 1, 2]], 100.0, 80.0))
+        job = m._weighed((None, [None] * 3), {})
+        assert [s.top for s in job.stages] == [0, 2]
+        assert ("auto" in m.planned) == judged and ("auto" in m.finished) == judged
+        fewest = job.extras["stage_options"][0]
+        assert fewest.get("simulated", True) == judged and fewest.get("ordered", True) == judged
+    # the draft in one stage failed: the plan that passes ends a stage after sheet 1, and the
+    # breaks weighed are those beside it
+    m = _stub(monkeypatch, {"auto": ([[0, 1], [2]], 100.0), "[[0], [1], [2]]": ([[0], [1], [2]], 90.0),
+                            "[[0], [1, 2]]": ([[0], [1, 2]], 90.0), "[[0, 1], [2]]": ([[0, 1], [2]], 95.0)})
+    monkeypatch.setattr(m, "_drafted", drafting([[0, 1, 2]], 100.0, 95.0))
+    monkeypatch.setattr(m, "_break_candidates", lambda job: [0, 1] if len(job.stages) == 1 else [0])
+    job = m._weighed((None, [None] * 3), {})
+    assert m.planned[0] == "[[0], [1, 2]]" and "auto" in m.planned and m.planned[-1] == "[[0], [1], [2]]"
+    assert [o["stages"] for o in job.extras["stage_options"]][:2] == [[[0, 1], [2]], [[0], [1], [2]]]
+    assert [s.top for s in job.stages] == [1, 2]  # 90 s saves under 15 % of 100 s
 
 
 def test_fastest_also_moves_a_break(monkeypatch):

@@ -118,8 +118,9 @@ def test_a_break_that_saves_over_15_percent_is_taken(compiled, name):
     fewest = next(o for o in options if len(o["stages"]) == 1)
     (chosen,) = [o for o in options if o["chosen"]]
     assert len(chosen["stages"]) == 2 and chosen["total_seconds"] < 0.85 * fewest["total_seconds"]
-    # the break saves 15 % of any order of the one stage's paths: they were never ordered
-    assert fewest["ordered"] is False and "not ordered" in job.report(verify=False)
+    # the break saves 15 % of any order of the one stage's draft: it was never simulated nor ordered
+    assert fewest["simulated"] is False and fewest["ordered"] is False
+    assert "drafted: not simulated nor ordered" in job.report(verify=False)
 
 
 def test_horse_needs_two_stages_for_the_surplus_between_its_gears(compiled):

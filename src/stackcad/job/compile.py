@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..errors import PlanError, ProfileError
 from ..machine.profiles import Material, as_machine, as_material, load_machine, load_material, material_for
-from ..plan import check_connected, plan
+from ..plan import check_connected, draft, plan
 from ..plan.checks import check_subkerf
 from ..process.progress import note, step
 from ..process.ops import Stage
@@ -90,16 +90,28 @@ def _weighed(context, options) -> Job:
     more than ``BREAK_SAVES`` of the job's time; ``extras["stage_options"]`` lists the plans
     weighed. Each break is estimated first (``_estimated``), and planned, most promising
     first, only while its estimate could pass the bar and beat the best plan yet: each plan
-    is a whole compile. The fewest stages' paths are ordered only where that plan could be
-    chosen: a break that saves ``BREAK_SAVES`` against the least time any order of them
-    takes (``merged_time``'s bound) is taken without it."""
-    n, order = len(context[1]), context[-1]
-    if order == "auto":  # the thorough search only for the plan chosen
+    is a whole compile. The fewest stages are weighed as drafted (``stackcad.plan.draft``:
+    not simulated, their paths not ordered) where they can be: a break that saves
+    ``BREAK_SAVES`` of the least time any order of them takes (``merged_time``'s bound) is
+    taken without either; otherwise they are simulated and ordered, and weighed as delivered."""
+    if context[-1] == "auto":  # the thorough search only for the plan chosen
         context = (*context[:-1], "fast")
-    fewest = _compiled(context, "auto", options, ordered=False)
+        return _weigh(context, options, {}, "auto")
+    return _weigh(context, options, {}, context[-1])
+
+
+def _weigh(context, options, rounds: dict, order: str, fewest: Job | None = None) -> Job:
+    """``_weighed`` from ``fewest`` (a plan that passed), or from the draft; ``rounds``: the
+    stage plans made, for ``plan`` to reuse."""
+    n = len(context[1])
+    if fewest is None:
+        fewest = _drafted(context, rounds) or _compiled(context, "auto", options, ordered=False, rounds=rounds)
     sheets = _break_candidates(fewest)
     if not sheets:
-        fewest = _finished(context, fewest)
+        passing = _passing(context, options, rounds, fewest)
+        if _breaks(passing) != _breaks(fewest):  # the draft failed: weigh from the plan that passed
+            return _weigh(context, options, rounds, order, passing)
+        fewest = _finished(context, passing)
         return escalated(fewest) if order == "auto" else fewest
     t0 = _as_planned(fewest)  # the estimates' measure: its paths as the planner left them
     tried, guessed = [(fewest, t0)], []
@@ -120,10 +132,14 @@ def _weighed(context, options) -> Job:
             continue
         tried.append((job, _timed(job)))
     best, t = min(tried[1:] or tried, key=lambda jt: jt[1].all_seconds)
-    floor = t0.total.bound + t0.manual_seconds  # the fewest stages' time, however ordered
-    ordered = not (best is not fewest and t.all_seconds < (1 - BREAK_SAVES) * floor)
-    if ordered:  # it could be chosen: weighed as it would be delivered
-        fewest = _finished(context, fewest)
+    floor = t0.total.bound + t0.manual_seconds  # the fewest stages' time, however ordered and judged
+    drafted = fewest.__dict__.get(DRAFT, False)
+    delivered = not (best is not fewest and t.all_seconds < (1 - BREAK_SAVES) * floor)
+    if delivered:  # the fewest stages could be chosen: weighed as they would be delivered
+        passing = _passing(context, options, rounds, fewest)
+        if _breaks(passing) != _breaks(fewest):  # the draft failed: weigh again from the plan that passed
+            return _weigh(context, options, rounds, order, passing)
+        fewest = _finished(context, passing)
         t0 = _timed(fewest)
         tried[0] = (fewest, t0)
         best, t = min(tried, key=lambda jt: jt[1].all_seconds)
@@ -131,9 +147,35 @@ def _weighed(context, options) -> Job:
             best, t = fewest, t0
     if order == "auto" and escalated(best, t).extras["order"]["search"] == "thorough":
         tried = [(job, _timed(best) if job is best else t) for job, t in tried]  # its time as ordered
-    weighed = [_option(job, t, job is best, ordered or job is not fewest) for job, t in tried] + guessed
+    as_planned = {} if delivered else {"ordered": False, **({"simulated": False} if drafted else {})}
+    weighed = [_option(job, t, job is best, {} if job is not fewest else as_planned) for job, t in tried] + guessed
     best.extras = {**best.extras, "stage_options": weighed}
     return best
+
+
+DRAFT = "_drafted"
+"""Where ``_drafted`` marks a Job planned but not simulated (``stackcad.plan.draft``)."""
+
+
+def _drafted(context, rounds: dict) -> Job | None:
+    """The fewest stages' plan as drafted (``stackcad.plan.draft``), as a Job, or None where
+    it must be simulated."""
+    maps, process, requests = context[1], context[3], context[7]
+    with step(f"planning stages of {len(maps)} sheets"):
+        found = draft(maps, process, requests=requests, rounds=rounds)
+    if found is None:
+        return None
+    job = _job(context, *found, [])
+    job.__dict__[DRAFT] = True
+    return job
+
+
+def _passing(context, options, rounds: dict, job: Job) -> Job:
+    """``job`` if the simulation judged it; else the fewest stages' plan that passes, planned
+    from the stage plans its draft made (``rounds``)."""
+    if not job.__dict__.get(DRAFT):
+        return job
+    return _compiled(context, "auto", options, ordered=False, rounds=rounds)
 
 
 def _as_planned(job: Job):
@@ -249,26 +291,33 @@ def _groups(breaks: set[int], n: int) -> list[list[int]]:
     return groups
 
 
-def _option(job: Job, t, chosen: bool, ordered: bool = True) -> dict:
+def _option(job: Job, t, chosen: bool, flags: dict | None = None) -> dict:
     """One ``extras["stage_options"]`` entry: a plan tried, with its time ``t`` (a JobTime);
-    ``ordered``: False where its paths were left in the planner's order."""
+    ``flags``: ``ordered``/``simulated`` False where it was weighed as planned."""
     return {
         "stages": _groups(_breaks(job), len(job.sheet_maps)),
         "laser_seconds": round(t.total.seconds, 1),
         "manual_steps": t.manual_steps,
         "total_seconds": round(t.all_seconds, 1),
         "chosen": chosen,
-        **({} if ordered else {"ordered": False}),
+        **(flags or {}),
     }
 
 
-def _compiled(context, stages, options, ordered: bool = True) -> Job:
+def _compiled(context, stages, options, ordered: bool = True, rounds: dict | None = None) -> Job:
     """The rest of compile_stack for one choice of stages; ``ordered``: False to leave the
-    paths in the planner's order and the weld requests unmeasured (``_finished`` does both)."""
-    stack, maps, bodies, process, material_name, machine_name, subkerf, requests, _ = context
+    paths in the planner's order and the weld requests unmeasured (``_finished`` does both);
+    ``rounds``: stage plans made before, to reuse (``stackcad.plan.draft``)."""
+    maps, process, requests = context[1], context[3], context[7]
     with step(f"planning stages of {len(maps)} sheets"):
-        ops, stage_list, warnings = plan(maps, process, stages=stages, requests=requests, **options)
+        ops, stage_list, warnings = plan(maps, process, stages=stages, requests=requests, rounds=rounds, **options)
         note(f"{len(ops)} ops in {len(stage_list)} stage{'s' if len(stage_list) != 1 else ''}")
+    job = _job(context, ops, stage_list, warnings)
+    return _finished(context, job) if ordered else job
+
+
+def _job(context, ops, stage_list, warnings) -> Job:
+    stack, maps, bodies, process, material_name, machine_name, subkerf, _, _ = context
     job = Job(
         name=stack.name,
         sheet_maps=maps,
@@ -281,7 +330,7 @@ def _compiled(context, stages, options, ordered: bool = True) -> Job:
         provenance=provenance(),
     )
     job.warnings = subkerf + warnings
-    return _finished(context, job) if ordered else job
+    return job
 
 
 def _finished(context, job: Job) -> Job:

@@ -328,6 +328,8 @@ def _stage_option_lines(job) -> list[str]:
         mark = (
             "  <- chosen" if o["chosen"]
             else "  (estimated, not planned)" if o.get("estimated")
+            else "  (drafted: not simulated nor ordered, as it could not be chosen)"
+            if o.get("simulated") is False
             else "  (paths in the planner's order: not ordered, as it could not be chosen)"
             if o.get("ordered") is False else ""
         )

@@ -25,6 +25,6 @@ emitting ops), ``arrangement`` (segments and their labels), ``paths`` (path geom
 """
 
 from .checks import check_connected
-from .stages import plan
+from .stages import draft, plan
 
-__all__ = ["plan", "check_connected"]
+__all__ = ["plan", "draft", "check_connected"]

@@ -24,12 +24,14 @@ def plan(
     stages: str | list[list[int]] = "auto",
     requests: list[WeldRequest] = (),
     max_rounds: int | None = None,
+    rounds: dict | None = None,
 ):
     """Ops, stages and warnings for the design ``maps``.
 
     Args:
         stages: ``"auto"`` (fewest stages that pass), ``"incremental"`` (one per sheet),
             or explicit stages as lists of the sheets each adds, bottom first.
+        rounds: the stage plans of break sets planned before (``draft``), to reuse.
     """
     n = len(maps)
     if stages == "incremental":
@@ -52,7 +54,7 @@ def plan(
     failed: set[frozenset[int]] = set()  # break sets planned that did not pass
     for _ in range((max_rounds or n) + 1):
         stage_list = _stages(breaks, n, reasons)
-        ops, hints = _plan_stages(maps, process, stage_list, requests)
+        ops, hints = _round(maps, process, stage_list, requests, rounds)
         new = {h.sheet: h.reason for h in hints if not h.soft and h.sheet not in breaks and h.sheet < n - 1}
         if new and not fixed:
             failed.add(frozenset(breaks))
@@ -93,6 +95,40 @@ def plan(
     raise PlanError("planning did not converge")  # pragma: no cover
 
 
+def draft(maps: list[SheetMap], process: Process, requests: list[WeldRequest] = (), rounds: dict | None = None):
+    """(ops, stages) of ``stages="auto"``'s plan before the simulation judges it, for weighing
+    it against more stage breaks without simulating it (``stackcad.job.compile``): the first
+    round of ``plan`` that no hint adds a break to, without the releases its judging tries
+    dropping (``_idle_releases``: on the examples and campuses it drops them all; tiles6 keeps
+    20). None where a heal the profile does not prove makes that plan likely to fail: it must
+    be simulated. ``rounds`` keeps the stage plans for ``plan`` to reuse."""
+    n = len(maps)
+    deep = _depth_breaks(maps, process)
+    breaks, reasons = set(deep), dict(deep)
+    for _ in range(n):
+        stage_list = _stages(breaks, n, reasons)
+        ops, hints = _round(maps, process, stage_list, requests, rounds)
+        new = {h.sheet: h.reason for h in hints if not h.soft and h.sheet not in breaks and h.sheet < n - 1}
+        if not new:
+            if any(h.soft for h in hints):
+                return None
+            idle = {id(op) for op in _idle_releases(maps, ops, stage_list, process)}
+            return [op for op in ops if id(op) not in idle], stage_list
+        breaks |= set(new)
+        reasons.update(new)
+    return None
+
+
+def _round(maps, process, stages: list[Stage], requests, rounds: dict | None):
+    """``_plan_stages``, kept in ``rounds`` (if given) by the sheets the stages end with."""
+    if rounds is None:
+        return _plan_stages(maps, process, stages, requests)
+    key = tuple(stage.top for stage in stages)
+    if key not in rounds:
+        rounds[key] = _plan_stages(maps, process, stages, requests)
+    return rounds[key]
+
+
 def _one_more_break(maps, process, breaks: set[int], reasons: dict, requests) -> int | None:
     """The lowest sheet after which one more stage break makes the job pass, if any does."""
     for candidate in sorted(set(range(len(maps) - 1)) - breaks):
@@ -117,13 +153,7 @@ def _judged(maps, ops: list[Op], stages: list[Stage], process: Process, whole_fi
     again, and where it names none, each half in turn, down to single ones.
     ``whole_first``: the plan is likely to fail (a heal the profile does not prove), so it is
     judged whole first, and the candidates are tried only if it passes."""
-    by_id = {op.id: op for op in ops}
-    top = {s.index: s.top for s in stages}
-    idle = [
-        op for op in ops
-        if op.kind == "release" and op.parent in by_id and op.stage in top
-        and _joins_only_surplus(maps, by_id[op.parent], op, top[op.stage], process.kerf)
-    ]
+    idle = _idle_releases(maps, ops, stages, process)
 
     def without(group: list[Op]):
         ids = {id(op) for op in group}
@@ -163,6 +193,18 @@ def _judged(maps, ops: list[Op], stages: list[Stage], process: Process, whole_fi
     if outcome.ok:
         drop(idle, result)
     return ops, outcome
+
+
+def _idle_releases(maps, ops: list[Op], stages: list[Stage], process: Process) -> list[Op]:
+    """The releases ``_judged`` tries dropping: those whose side joins only surplus, or only
+    one body, along their parent."""
+    by_id = {op.id: op for op in ops}
+    top = {s.index: s.top for s in stages}
+    return [
+        op for op in ops
+        if op.kind == "release" and op.parent in by_id and op.stage in top
+        and _joins_only_surplus(maps, by_id[op.parent], op, top[op.stage], process.kerf)
+    ]
 
 
 def _blamed(group: list[Op], errors) -> list[Op]:
