@@ -12,7 +12,7 @@ import pytest
 import shapely
 from shapely.geometry import LineString
 
-from lidmodels import slider
+from lidmodels import perforated, slider
 
 import stackcad.plan.arrangement as arrangement
 import stackcad.plan.stages as stages_mod
@@ -184,3 +184,47 @@ def test_the_design_bound_s_boundary_pieces_are_worked_out_once_per_design_and_s
     again = slider().compile(stages=[[0, 1], [2]])  # the same design, new maps
     assert len(built) == first + 2
     assert again.timing().design.seconds == pytest.approx(job.timing().design.seconds)
+
+
+def test_the_plan_after_a_draft_reuses_the_draft_s_stage_plans(monkeypatch):
+    """``stages="auto"`` weighs the fewest stages as drafted; where they must be simulated
+    after all, ``plan`` reads the stage plans the draft made instead of planning them again,
+    and comes to the draft's ops less the releases judging dropped (here, all it tries)."""
+    from stackcad.plan import draft
+
+    maps, process = perforated().sheet_maps(), Process()
+    calls = _counting(monkeypatch, stages_mod, "_plan_stages")
+    rounds = {}
+    drafted = draft(maps, process, rounds=rounds)
+    assert drafted is not None and len(calls) == len(rounds) >= 1
+    made = len(calls)
+    ops, stage_list, _ = plan(maps, process, rounds=rounds)
+    assert len(calls) == made  # every round read back
+    assert [s.top for s in stage_list] == [s.top for s in drafted[1]]
+    assert {op.id for op in ops} <= {op.id for op in plan(maps, process)[0]}
+    # the slider's covers need a heal its profile does not prove: no draft, it is simulated
+    assert draft(slider().sheet_maps(), process) is None
+
+
+def test_compile_collects_young_garbage_less_often_and_sets_the_thresholds_back(monkeypatch):
+    """The cyclic collector's young threshold is ``YOUNG_GARBAGE`` during compile and what
+    it was after, even where compile raises."""
+    import gc
+
+    import stackcad.job.compile as compile_module
+
+    before = gc.get_threshold()
+    seen = []
+    real = compile_module._compile
+    monkeypatch.setattr(compile_module, "_compile", lambda *a: seen.append(gc.get_threshold()) or real(*a))
+    slider().compile()
+    assert seen[0][0] == max(before[0], compile_module.YOUNG_GARBAGE) and seen[0][1:] == before[1:]
+    assert gc.get_threshold() == before
+
+    def fails(*a):
+        raise RuntimeError("stop")
+
+    monkeypatch.setattr(compile_module, "_compile", fails)
+    with pytest.raises(RuntimeError):
+        slider().compile()
+    assert gc.get_threshold() == before

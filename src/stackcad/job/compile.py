@@ -4,6 +4,8 @@ and stages, and the paths are ordered inside every pen."""
 from __future__ import annotations
 
 import dataclasses
+import gc
+from contextlib import contextmanager
 from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
@@ -38,6 +40,30 @@ def compile_stack(stack, material=None, machine=None, stages="auto", order="auto
     from .order.ordering import check_order
 
     check_order(order)  # before the work, not after it
+    with _collecting_less():
+        return _compile(stack, material, machine, stages, order, options)
+
+
+YOUNG_GARBAGE = 50_000
+"""Allocations between the cyclic collector's young collections while compiling (Python's
+default is 700): a compile makes millions of short-lived tuples and lists and next to no
+cycles, and each collection walks them again. 0.4 s of campus100's 3.5 s, 5-8 % of the
+pinball's and the robot's (``benchmarks/bench_compile.py``); 10,000 gains nearly as much."""
+
+
+@contextmanager
+def _collecting_less():
+    """Young collections ``YOUNG_GARBAGE`` allocations apart, the thresholds set back after
+    (even where compile raises)."""
+    old = gc.get_threshold()
+    gc.set_threshold(max(old[0], YOUNG_GARBAGE), *old[1:])
+    try:
+        yield
+    finally:
+        gc.set_threshold(*old)
+
+
+def _compile(stack, material, machine, stages, order, options) -> Job:
     maps = stack.sheet_maps()
     process, material_name, machine_name, allow_subkerf = _settings(material, machine, maps[-1].thickness)
     bodies = {b.name: list(b.parts) for b in stack.bodies}
