@@ -22,17 +22,18 @@ import time
 
 from common import EXAMPLES, campus, table
 
-COMPILE = 15.0
+COMPILE = 6.0
 """Most the campus's compile may take, as a multiple of build123d's section of the same solids.
-7.2 on a quiet machine on 2026-12-22 after issue 23's second round (12.2 before it, 17 with
-CI's two lanes' load), with ``stages="auto"`` weighing a stage break: the fewest stages and
-the one break estimated best are planned; 2.6 before the weighing, 4.2 when PyVRP's tours
-first ran in every compile."""
-EXAMPLES_MEAN = 24.0
-"""Most the examples' geometric mean of that ratio may be: 11.5 on a quiet machine on
-2026-12-22 after issue 23's second round (26 before it, 38 under load), 9 before the
-weighed stage break and the heal-gap and sliver checks. A few solids take build123d
-milliseconds to section, while compile's plans cost a fixed second or so."""
+2.6 on a quiet machine on 2026-12-25 after issue 23's fourth round (7.2 after the second
+round, 12.2 before it, 17 with CI's two lanes' load), with ``stages="auto"`` weighing a stage
+break on the one stage's draft; 2.6 before the weighing, 4.2 when PyVRP's tours first ran in
+every compile: a change like that one fails here now."""
+EXAMPLES_MEAN = 15.0
+"""Most the examples' geometric mean of that ratio may be: 7.4 on a quiet machine on
+2026-12-25 after issue 23's fourth round (11.5 after the second, 26 before it, 38 under
+load), 9 before the weighed stage break and the heal-gap and sliver checks. A few solids
+take build123d milliseconds to section, while compile's plans cost a fixed few tenths of a
+second."""
 TRAVEL = 2.5
 """Most the travel may be, as a multiple of the lower bound the report prints."""
 JOB_TIME = 1.8

@@ -111,6 +111,30 @@ def test_a_stage_works_out_each_segments_reach_once(monkeypatch):
     ]
 
 
+def test_a_new_sheet_s_labels_near_a_strip_are_worked_out_once_per_design(monkeypatch):
+    """Another arrangement over the same maps (the next plan's stage) reads a new sheet's
+    labels near each strip it has seen from the map: no strip is banded or overlaid again
+    where every sheet is new, and the labels are the ones worked out afresh (new maps)."""
+    from stackcad.process.ops import Stage
+
+    maps, process = slider().sheet_maps(), Process()
+    first = arrangement.Arrangement(maps, process, Stage(0, [0, 1, 2]), 0).segments([])
+    strips = _counting(monkeypatch, arrangement, "side_strips")
+    from stackcad.model.regionindex import RegionIndex
+
+    overlays = _counting(monkeypatch, RegionIndex, "overlap_areas")
+    again = arrangement.Arrangement(maps, process, Stage(0, [0, 1, 2]), 0).segments([])
+    assert not strips and all(len(args[1]) == 0 for args in overlays)
+    fresh = arrangement.Arrangement(slider().sheet_maps(), process, Stage(0, [0, 1, 2]), 0).segments([])
+    assert [(s.near_left, s.near_right, s.shifted_left) for s in again] == [
+        (s.near_left, s.near_right, s.shifted_left) for s in first
+    ] == [(s.near_left, s.near_right, s.shifted_left) for s in fresh]
+    # a stage over sheets cut before reads the old ones afresh: only they are overlaid
+    overlays.clear()
+    arrangement.Arrangement(maps, process, Stage(1, [0, 1, 2]), 2).segments([])
+    assert overlays
+
+
 @pytest.mark.parametrize("vertices", [5, 40, 300, 1200])
 def test_distances_agree_with_geos(vertices):
     rng = np.random.default_rng(vertices)

@@ -85,8 +85,9 @@ class SheetMap:
     _boundaries: list | None = field(default=None, init=False, repr=False, compare=False)
     _grown: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
-    """What later steps work out from the design this map belongs to, kept as long as it lives
-    (``stackcad.job.bound``'s boundary pieces), keyed by the maps it was worked out from."""
+    """What later steps work out from the design this map belongs to, kept as long as it lives:
+    ``stackcad.job.bound``'s boundary pieces, keyed by the maps they were worked out from, and
+    the labels near a fusion strip (``plan.arrangement``), keyed by the half kerf."""
 
     @property
     def work_area(self) -> Polygon:

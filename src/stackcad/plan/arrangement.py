@@ -283,23 +283,42 @@ class Arrangement:
         todo = list(dict.fromkeys(k for k in keys if k not in self._near_memo))
         if todo:
             at = {k: i for i, k in enumerate(keys)}
-            found = self._near([lines[at[k]] for k in todo], [k[1] for k in todo], junctions)
+            found = self._near([lines[at[k]] for k in todo], todo, junctions)
             self._near_memo.update(zip(todo, zip(*found)))
         return [self._near_memo[k][0] for k in keys], [self._near_memo[k][1] for k in keys]
 
-    def _near(self, lines: list[LineString], shifts, junctions) -> tuple[list[tuple], list[tuple]]:
+    def _near(self, lines: list[LineString], keys: list[tuple], junctions) -> tuple[list[tuple], list[tuple]]:
+        """``near`` for ``lines`` not worked out yet, ``keys`` theirs (see ``near``)."""
+        half = self.process.kerf / 2
+        # a new sheet's labels near a strip depend on the strip and the sheet alone: kept on
+        # the map, so the stages and plans after the first (a draft's one stage, then the
+        # stages of a break) read them wherever a segment lies as it lay there
+        kept = {sheet: self.maps[sheet].derived.setdefault(("near", half), {}) for sheet in self.sheets
+                if sheet >= self.first_new}
+        old = any(sheet < self.first_new for sheet in self.sheets)
+        need = [i for i, k in enumerate(keys) if old or any((k, s) not in kept[sh] for sh in kept for s in (0, 1))]
+        strips = [np.full(len(lines), None, dtype=object) for _ in (0, 1)]
+        if need:
+            made = side_strips([lines[i] for i in need], NEAR, [keys[i][1] for i in need], junctions, reach=NEAR + half)
+            for side, geoms in zip(strips, made):
+                side[need] = geoms
         sides = []
-        for geoms in side_strips(lines, NEAR, shifts, junctions, reach=NEAR + self.process.kerf / 2):
+        for s, geoms in enumerate(strips):
             found = [[set() for _ in self.sheets] for _ in lines]
             for sheet in self.sheets:
                 regions = self.maps[sheet].regions
-                old = sheet < self.first_new
-                if not old:
+                if sheet in kept:
+                    seen = kept[sheet]
+                    todo = [i for i, k in enumerate(keys) if (k, s) not in seen]
+                    labels = [set() for _ in todo]
                     # against the regions cut in small pieces: a strip beside one part then
                     # costs the same however many holes the surplus around it has
-                    for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(geoms)):
+                    for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(geoms[todo])):
                         if area > NEAR * 1e-3:
-                            found[i][sheet].add(regions[j].label)
+                            labels[i].add(regions[j].label)
+                    seen.update(((keys[i], s), frozenset(labs)) for i, labs in zip(todo, labels))
+                    for i, k in enumerate(keys):
+                        found[i][sheet] |= seen[(k, s)]
                     continue
                 # sheets cut in an earlier stage carry half a kerf of surplus on each part,
                 # which stayed with the part when the surplus around it was taken out: a
