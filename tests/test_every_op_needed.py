@@ -208,7 +208,9 @@ def _stub(monkeypatch, times: dict, estimates: dict | None = None, ordered: dict
         seconds = (estimates or {}).get(repr(groups), 0.0)
         return compile_module._Estimate(seconds, 1, seconds)
 
-    monkeypatch.setattr(compile_module, "_compiled", lambda c, st, o, ordered=True, rounds=None: compiled(c, st, o, ordered))
+    monkeypatch.setattr(
+        compile_module, "_compiled", lambda c, st, o, ordered=True, rounds=None: compiled(c, st, o, ordered)
+    )
     monkeypatch.setattr(compile_module, "_drafted", lambda c, rounds: None)  # planned and simulated at once
     monkeypatch.setattr(compile_module, "_finished", finish)
     monkeypatch.setattr(compile_module, "_as_planned", lambda job: job.timing())

@@ -222,9 +222,10 @@ def _estimated(fewest: Job, t0, breaks: set[int]) -> _Estimate:
     """The time of a plan with stages ending at ``breaks``, guessed without planning it: its
     design's bound (``stackcad.job.bound``) at the fewest stages' laser time over their bound, and
     one operator step more than they take. That laser time is ``t0``'s cutting and pierces
-    (``merged_time``), which their paths need not be ordered for, and no order beats. Measured against every single break's plan of the examples and the generated
-    campuses: within 0.017 of the fewest stages' time where too gloomy (campus100's sheet 1),
-    up to 0.14 too hopeful (campus's sheet 0; ``ESTIMATE_MARGIN``)."""
+    (``merged_time``), which their paths need not be ordered for, and no order beats.
+    Measured against every single break's plan of the examples and the generated campuses:
+    within 0.017 of the fewest stages' time where too gloomy (campus100's sheet 1), up to
+    0.14 too hopeful (campus's sheet 0; ``ESTIMATE_MARGIN``)."""
     n = len(fewest.sheet_maps)
     stages = [Stage(i, list(range(top + 1))) for i, top in enumerate(sorted(breaks) + [n - 1])]
     probe = dataclasses.replace(fewest, stages=stages, ops=[])
