@@ -300,3 +300,18 @@ def test_regions_partition_the_work_area(case):
                 expected[label] = expected.get(label, 0.0) + r.area
         assert {lab: m.area(lab) for lab in m.labels if lab is not None} == pytest.approx(expected, abs=1e-9)
         assert m.area(None) == pytest.approx(SIZE[0] * SIZE[1] - sum(expected.values()), abs=1e-6)
+
+
+@pytest.mark.parametrize("tilt, kind", [(0, "vertical"), (30, "filleted or curved"), (90, "filleted or curved")])
+def test_a_cylinder_s_side_is_vertical_only_with_a_vertical_axis(tilt, kind):
+    """A cylindrical face is read off its axis where that is vertical (a bore, a round part),
+    and sampled otherwise: the same verdict as nine normals sampled over it."""
+    from build123d import Box, Cylinder, GeomType, Rot
+
+    from stackcad.model.slicing import NORMAL_TOL, _orientation
+
+    for solid in (Rot(tilt, 0, 0) * Cylinder(5, 10), Rot(tilt, 0, 0) * (Box(12, 12, 10) - Cylinder(2, 10))):
+        for face in solid.faces().filter_by(GeomType.CYLINDER):
+            sampled = [face.normal_at(u, v).Z for u in (0.1, 0.5, 0.9) for v in (0.1, 0.5, 0.9)]
+            assert _orientation(face)[0] == kind
+            assert (kind == "vertical") == all(abs(z) < NORMAL_TOL for z in sampled)

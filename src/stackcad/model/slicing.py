@@ -180,11 +180,21 @@ def _orientation(face) -> tuple[str, float]:
         if abs(nz) < NORMAL_TOL:
             return "vertical", nz
         return ("chamfered" if abs(nz) > 0.5 else "tapered"), nz
+    if face.geom_type.name == "CYLINDER" and abs(_cylinder_axis_z(face)) > 1 - NORMAL_TOL:
+        return "vertical", 0.0  # a bore or a round part's side: every normal is level
     samples = [face.normal_at(u, v).Z for u in (0.1, 0.5, 0.9) for v in (0.1, 0.5, 0.9)]
     if all(abs(z) < NORMAL_TOL for z in samples):
         return "vertical", 0.0
     kind = "tapered" if face.geom_type.name == "CONE" else "filleted or curved"
     return kind, max(samples, key=abs)
+
+
+def _cylinder_axis_z(face) -> float:
+    """The z of a cylindrical face's axis direction, read off its surface (nine normals
+    sampled through build123d cost a round part's slicing a tenth of its compile)."""
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+
+    return BRepAdaptor_Surface(face.wrapped).Cylinder().Axis().Direction().Z()
 
 
 def _side_edges(name, faces, boundaries, tolerance, snap) -> dict[int, list[ExactEdge]]:
