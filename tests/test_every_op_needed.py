@@ -213,7 +213,7 @@ def _stub(monkeypatch, times: dict, estimates: dict | None = None, ordered: dict
     )
     monkeypatch.setattr(compile_module, "_drafted", lambda c, rounds: None)  # planned and simulated at once
     monkeypatch.setattr(compile_module, "_finished", finish)
-    monkeypatch.setattr(compile_module, "_as_planned", lambda job: job.timing())
+    monkeypatch.setattr(compile_module, "merged_time", lambda job: job.timing())
     monkeypatch.setattr(compile_module, "_estimated", estimated)
     compile_module.planned, compile_module.finished = planned, finished
     return compile_module

@@ -139,7 +139,7 @@ def _weigh(context, options, rounds: dict, order: str, fewest: Job | None = None
             return _weigh(context, options, rounds, order, passing)
         fewest = _finished(context, passing)
         return escalated(fewest) if order == "auto" else fewest
-    t0 = _as_planned(fewest)  # the estimates' measure: its paths as the planner left them
+    t0 = merged_time(fewest)  # the estimates' measure: its paths as the planner left them
     tried, guessed = [(fewest, t0)], []
     margin = ESTIMATE_MARGIN * t0.all_seconds
     estimates = [(_estimated(fewest, t0, _breaks(fewest) | {s}), s) for s in sheets]
@@ -202,11 +202,6 @@ def _passing(context, options, rounds: dict, job: Job) -> Job:
     if not job.__dict__.get(DRAFT):
         return job
     return _compiled(context, "auto", options, ordered=False, rounds=rounds)
-
-
-def _as_planned(job: Job):
-    """The time of ``job`` before its paths are ordered (``merged_time``)."""
-    return merged_time(job)
 
 
 @dataclass(frozen=True)

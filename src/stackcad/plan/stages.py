@@ -55,7 +55,7 @@ def plan(
     for _ in range((max_rounds or n) + 1):
         stage_list = _stages(breaks, n, reasons)
         ops, hints = _round(maps, process, stage_list, requests, rounds)
-        new = {h.sheet: h.reason for h in hints if not h.soft and h.sheet not in breaks and h.sheet < n - 1}
+        new = _new_breaks(hints, breaks, n)
         if new and not fixed:
             failed.add(frozenset(breaks))
             breaks |= set(new)
@@ -108,7 +108,7 @@ def draft(maps: list[SheetMap], process: Process, requests: list[WeldRequest] = 
     for _ in range(n):
         stage_list = _stages(breaks, n, reasons)
         ops, hints = _round(maps, process, stage_list, requests, rounds)
-        new = {h.sheet: h.reason for h in hints if not h.soft and h.sheet not in breaks and h.sheet < n - 1}
+        new = _new_breaks(hints, breaks, n)
         if not new:
             if any(h.soft for h in hints):
                 return None
@@ -117,6 +117,11 @@ def draft(maps: list[SheetMap], process: Process, requests: list[WeldRequest] = 
         breaks |= set(new)
         reasons.update(new)
     return None
+
+
+def _new_breaks(hints: list[Hint], breaks: set[int], n: int) -> dict[int, str]:
+    """The stage breaks the hints that are not soft ask for beyond ``breaks``, with reasons."""
+    return {h.sheet: h.reason for h in hints if not h.soft and h.sheet not in breaks and h.sheet < n - 1}
 
 
 def _round(maps, process, stages: list[Stage], requests, rounds: dict | None):
