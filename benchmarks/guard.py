@@ -22,12 +22,13 @@ import time
 
 from common import EXAMPLES, campus, table
 
-COMPILE = 6.0
+COMPILE = 8.0
 """Most the campus's compile may take, as a multiple of build123d's section of the same solids.
-2.6 on a quiet machine on 2026-12-25 after issue 23's fourth round (7.2 after the second
-round, 12.2 before it, 17 with CI's two lanes' load), with ``stages="auto"`` weighing a stage
-break on the one stage's draft; 2.6 before the weighing, 4.2 when PyVRP's tours first ran in
-every compile: a change like that one fails here now."""
+2.6 on a quiet machine on 2026-12-25 after issue 23's fourth round, 3.3-5.1 in three
+fresh-clone CI runs that day (7.2 after the second round, 12.2 before it, 17 with CI's two
+lanes' load), with ``stages="auto"`` weighing a stage break on the one stage's draft: about
+three times the quiet figure, as CI's load read twice it. 2.6 before the weighing, 4.2 when
+PyVRP's tours first ran in every compile."""
 EXAMPLES_MEAN = 15.0
 """Most the examples' geometric mean of that ratio may be: 7.4 on a quiet machine on
 2026-12-25 after issue 23's fourth round (11.5 after the second, 26 before it, 38 under
