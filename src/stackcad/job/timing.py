@@ -446,13 +446,14 @@ def _through(here: np.ndarray, cost: np.ndarray, group: _Group, exact: int = EXA
         enter = (cost + _nearest(group.points, here)).min()
         return group.points, np.full(len(group.points), enter + group.inside())
     best: dict[tuple[int, int], np.ndarray] = {(1 << j, j): _reach(here, cost, ends[j][0]) for j in range(m)}
+    moves: dict = {}  # each move from one path to another is asked for by 2^(m-2) subsets: measured once
     for subset in range(1, 1 << m):  # every subset after all of its own subsets
         for j in range(m):
             if (subset, j) not in best:
                 continue
             for k in range(m):
                 if not subset >> k & 1:
-                    reached = _reach(ends[j][1], best[subset, j], ends[k][0])
+                    reached = _reach(ends[j][1], best[subset, j], ends[k][0], moves, (j, k))
                     key = (subset | 1 << k, k)
                     best[key] = reached if key not in best else np.minimum(best[key], reached)
     full = (1 << m) - 1
@@ -465,16 +466,22 @@ def _ends(path: "Toolpath") -> tuple[np.ndarray, np.ndarray]:
     return (pts, pts) if path.closed else (pts[[0, -1]], pts[[-1, 0]])
 
 
-def _reach(here: np.ndarray, cost: np.ndarray, targets: np.ndarray) -> np.ndarray:
+def _reach(here: np.ndarray, cost: np.ndarray, targets: np.ndarray, moves: dict | None = None, key=None) -> np.ndarray:
     """Per target: ``min over i of cost[i] + |here[i] - target|``.
 
     Exact by brute force up to a few million pairs; beyond that ``min(cost)`` plus the
-    nearest distance, which is never more.
+    nearest distance, which is never more. ``moves``: the distances (or nearest distances)
+    worked out before, by ``key`` (the same ``here`` and ``targets`` each time).
     """
-    if cost.min() == cost.max() or len(here) * len(targets) > 4_000_000:
-        return cost.min() + _nearest(here, targets)
-    gaps = np.hypot(here[:, None, 0] - targets[None, :, 0], here[:, None, 1] - targets[None, :, 1])
-    return np.min(cost[:, None] + gaps, axis=0)
+    nearest = cost.min() == cost.max() or len(here) * len(targets) > 4_000_000
+    memo = {} if moves is None else moves
+    if (key, nearest) not in memo:
+        memo[key, nearest] = _nearest(here, targets) if nearest else np.hypot(
+            here[:, None, 0] - targets[None, :, 0], here[:, None, 1] - targets[None, :, 1]
+        )
+    if nearest:
+        return cost.min() + memo[key, nearest]
+    return np.min(cost[:, None] + memo[key, nearest], axis=0)
 
 
 def _nearest(points: np.ndarray, queries: np.ndarray) -> np.ndarray:
