@@ -214,6 +214,51 @@ def test_enclosures():
     assert set(enclosures([outer, (square(5, 5, 20), True), inner])) == {(1, 0), (2, 0), (2, 1)}
 
 
+
+def _lines(paths):
+    import numpy as np
+
+    return np.array([LineString(list(p) + ([p[0]] if c else [])) for p, c in paths], dtype=object), np.array(
+        [c for _, c in paths], dtype=bool
+    )
+
+
+def test_enclosures_of_paths_apart_are_what_noding_the_pen_finds():
+    """Where every path is a contour by itself (none within ``APART`` of another), the pairs
+    come from the closed paths' polygons alone; 400 random pens of rings and open paths,
+    nested, apart or crossing: wherever that shortcut answers, noding and polygonising the
+    pen gives the same pairs, and it declines wherever paths meet."""
+    import random
+
+    from stackcad.job.order.precedence import _apart, _noded
+
+    rng = random.Random(1)
+    answered = declined = 0
+    for _ in range(400):
+        paths = []
+        for _ in range(rng.randint(2, 12)):
+            cx, cy, r = rng.uniform(0, 50), rng.uniform(0, 50), rng.uniform(0.5, 15)
+            if rng.random() < 0.6:
+                k = rng.randint(3, 24)
+                ring = [(cx + r * math.cos(2 * math.pi * t / k), cy + r * math.sin(2 * math.pi * t / k)) for t in range(k)]
+                paths.append((ring, True))
+            else:
+                paths.append(([(cx, cy), (cx + r, cy + rng.uniform(-r, r)), (cx + r, cy + r)], False))
+        lines, closed = _lines(paths)
+        found = _apart(lines, closed)
+        if found is None:
+            declined += 1
+            continue
+        answered += 1
+        assert found == _noded(lines) == enclosures(paths)
+    assert answered > 50 and declined > 50
+    # touching paths (an outline in pieces) are noded
+    pieces = [([(0, 0), (30, 0), (30, 30)], False), ([(30, 30), (0, 30)], False), ([(0, 30), (0, 0)], False)]
+    assert _apart(*_lines(pieces)) is None
+    nested = [(square(0, 0, 30), True), (square(10, 10, 5), True), ([(1, 1), (2, 2)], False)]
+    assert _apart(*_lines(nested)) == [(1, 0), (2, 0)]
+
+
 # -- doubled cuts -----------------------------------------------------------------------------
 
 

@@ -14,14 +14,62 @@ if TYPE_CHECKING:
 def enclosures(paths: Sequence[tuple[Sequence[Point], bool]]) -> list[tuple[int, int]]:
     """``(inner, outer)`` index pairs of one pen's paths: ``inner`` lies inside a contour that
     ``outer`` is part of, so it runs first (see the module docstring)."""
-    import shapely
-    from shapely.geometry import LineString, Polygon
+    from shapely.geometry import LineString
 
     lines = np.array(
         [LineString(list(p) + ([p[0]] if closed else [])) for p, closed in paths], dtype=object
     )
     if len(lines) < 2:
         return []
+    closed = np.array([c for _, c in paths], dtype=bool)
+    apart = _apart(lines, closed)
+    return apart if apart is not None else _noded(lines)
+
+
+APART = 1e-3
+"""mm: paths at least this far from each other are contours each by itself (``_apart``)."""
+
+
+def _apart(lines: np.ndarray, closed: np.ndarray) -> list[tuple[int, int]] | None:
+    """``enclosures`` where no two paths come within ``APART`` of each other and each is
+    simple (a closed one a ring, an open one with its ends apart): every contour is then one
+    closed path, and the paths inside its polygon run first. What ``_noded`` finds there,
+    without noding the pen; None elsewhere, and where a face might be no larger than ``TOL``
+    (a path's polygon less all those inside it is never more than its face)."""
+    import shapely
+
+    counts = shapely.get_num_coordinates(lines)
+    if (counts[closed] < 4).any() or not shapely.is_simple(lines).all():
+        return None
+    tree = shapely.STRtree(lines)
+    a, b = tree.query(lines, predicate="dwithin", distance=APART)
+    if (a != b).any():
+        return None
+    opened = lines[~closed]
+    first, last = (shapely.get_coordinates(shapely.get_point(opened, k)) for k in (0, -1))
+    if (np.hypot(*(first - last).T) < APART).any():
+        return None
+    rings = np.flatnonzero(closed)
+    if not len(rings):
+        return []
+    fills = shapely.polygons(shapely.linearrings(shapely.get_coordinates(lines[rings]), indices=np.repeat(np.arange(len(rings)), counts[rings])))
+    outer, inner = tree.query(fills, predicate="covers")
+    outer = rings[outer]
+    inner, outer = inner[inner != outer], outer[inner != outer]
+    area = np.zeros(len(lines))
+    area[rings] = shapely.area(fills)
+    inside = np.zeros(len(lines))
+    np.add.at(inside, outer, area[inner])
+    if (area[rings] - inside[rings] <= TOL).any():
+        return None
+    return sorted(set(zip(inner.tolist(), outer.tolist())))
+
+
+def _noded(lines: np.ndarray) -> list[tuple[int, int]]:
+    """``enclosures`` of any linework: the pen's paths noded and polygonised into faces."""
+    import shapely
+    from shapely.geometry import Polygon
+
     faces = [f for f in shapely.get_parts(shapely.polygonize(shapely.get_parts(shapely.union_all(lines)))) if f.area > TOL]
     if not faces:
         return []
