@@ -313,9 +313,8 @@ class Arrangement:
                     labels = [set() for _ in todo]
                     # against the regions cut in small pieces: a strip beside one part then
                     # costs the same however many holes the surplus around it has
-                    for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(geoms[todo])):
-                        if area > NEAR * 1e-3:
-                            labels[i].add(regions[j].label)
+                    for i, j in _touching(self.maps[sheet].region_index.overlap_areas(geoms[todo])):
+                        labels[i].add(regions[j].label)
                     seen.update(((keys[i], s), frozenset(labs)) for i, labs in zip(todo, labels))
                     for i, k in enumerate(keys):
                         found[i][sheet] |= seen[(k, s)]
@@ -326,12 +325,11 @@ class Arrangement:
                 # the parts grown by it are read for parts only (each sheet's grown once,
                 # not every strip widened: that was a campus's largest GEOS cost)
                 grown, labels = self.maps[sheet].grown_index(self.process.kerf / 2)
-                for i, j, area in zip(*grown.overlap_areas(geoms)):
-                    if area > NEAR * 1e-3:
-                        found[i][sheet].add(labels[j])
+                for i, j in _touching(grown.overlap_areas(geoms)):
+                    found[i][sheet].add(labels[j])
                 # surplus beyond the parts' slivers
-                for i, j, area in zip(*self.maps[sheet].region_index.overlap_areas(self._beyond_sliver(sheet, geoms))):
-                    if area > NEAR * 1e-3 and regions[j].label is None:
+                for i, j in _touching(self.maps[sheet].region_index.overlap_areas(self._beyond_sliver(sheet, geoms))):
+                    if regions[j].label is None:
                         found[i][sheet].add(None)
             sides.append([self._as_present(f, g) for f, g in zip(found, geoms)])
         return sides[0], sides[1]
@@ -372,6 +370,14 @@ class Arrangement:
                 labs = {self.label(sheet, p)}
             res.append(frozenset(labs) if labs else frozenset({None}))
         return tuple(res)
+
+
+def _touching(overlaps) -> list[tuple[int, int]]:
+    """``(probe, region)`` of ``RegionIndex.overlap_areas``'s answer where they share more
+    than a sliver of area (``NEAR * 1e-3``: a strip that only grazes a region is not near it)."""
+    probe, region, area = overlaps
+    hit = area > NEAR * 1e-3
+    return list(zip(probe[hit].tolist(), region[hit].tolist()))
 
 
 def segments_of(path: LineString, segments: list[Segment], trees: dict, key) -> list[Segment]:
