@@ -166,7 +166,8 @@ def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineSt
         q, s = par[ks], at[ks]
         v = shapely.get_coordinates(shapely.line_interpolate_point(release, s))
         tips = q + (v - q) * (0.9 * kerf / np.linalg.norm(v - q, axis=1))[:, None]
-        spurs += [(float(d), tuple(a), tuple(b)) for d, a, b in zip(s, v, tips)]
+        # as Python floats: a ring's hundreds are sorted and run through below
+        spurs += [(d, tuple(a), tuple(b)) for d, a, b in zip(s.tolist(), v.tolist(), tips.tolist())]
     for k in np.flatnonzero(vertex_far):
         v = rel[k]
         q = np.asarray(shapely.ops.nearest_points(parent, Point(v))[0].coords[0])
