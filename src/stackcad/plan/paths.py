@@ -144,6 +144,13 @@ def release_path(op: Op, d: float, kerf: float) -> LineString | None:
 SLIVER_STEP = 0.05
 """Spacing (mm) of the points at which a release's sliver is measured."""
 
+SLIVER_TOL = 1e-3
+"""mm a release may lie farther than a kerf from its parent without a dent. Each vertex of a
+rounded outline lies a little farther than the offset distance from the offset's edges (a
+0.2 mm release of a plate with 32-gon corners: 6e-5 mm): at 1e-6 every such vertex asked for
+one, thousands of candidates per release for a sliver 60 nm wider than the kerfs that meet
+over it (the simulator lets a sliver reach 1.5 kerfs, ``simulate.machine.SLIVER_MAX``)."""
+
 
 def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineString:
     """``release`` dented toward each place of ``parent`` more than a kerf from it (its
@@ -152,14 +159,14 @@ def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineSt
     A dent, not a spur out and back: path order would take a doubled stretch for a doubled cut."""
     rel = np.asarray(release.coords)
     par = np.asarray(shapely.segmentize(parent, SLIVER_STEP).coords)
-    gap = distances_past(par, release, kerf + 1e-6)
-    far = (gap > kerf + 1e-6) & (gap < 4 * kerf)  # farther: another part of the parent
+    gap = distances_past(par, release, kerf + SLIVER_TOL)
+    far = (gap > kerf + SLIVER_TOL) & (gap < 4 * kerf)  # farther: another part of the parent
     ring = is_ring(release)
     at = np.zeros(len(par))
     at[far] = shapely.line_locate_point(release, shapely.points(par[far]))  # few: near the parent's corners
     if not ring:
         far &= (at > 1e-6) & (at < release.length - 1e-6)
-    vertex_far = distances_past(rel, parent, kerf + 1e-6) > kerf + 1e-6
+    vertex_far = distances_past(rel, parent, kerf + SLIVER_TOL) > kerf + SLIVER_TOL
     spurs: list[tuple[float, tuple, tuple]] = []  # (where along the release, from, tip)
     ks = np.flatnonzero(far)
     if len(ks):  # all at once: a ring's far points can run to hundreds
