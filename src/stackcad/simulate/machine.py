@@ -224,15 +224,17 @@ class Machine:
         line = _path(op)
         other = "right" if op.side == "left" else "left"
         spacing = 0.1
-        stations = _stations(line, p.kerf, spacing)
+        stations = np.array(_stations(line, p.kerf, spacing), dtype=object)
         widest, by, at = p.kerf, None, None
         for release_id, rel in self.evaporated[op.sheet]:
             if rel.distance(line) > p.kerf + 1e-3:
                 continue
             # a release whose kerf reaches the cut's kerf, on the side away from the sliver,
             # running beside it for a kerf's length at least (one crossing it widens nothing)
-            beside = [(rel.distance(m), m) for m in stations]
-            beside = [(d, m) for d, m in beside if d <= p.kerf + 1e-3 and _side_of(line, _nearest(rel, m)) == other]
+            gaps = shapely.distance(rel, stations)
+            close = np.flatnonzero(gaps <= p.kerf + 1e-3)
+            sides = _sides_of(line, shapely.get_point(shapely.shortest_line(rel, stations[close]), 0))
+            beside = [(float(gaps[k]), stations[k]) for k, side in zip(close.tolist(), sides) if side == other]
             if len(beside) * spacing < 2 * p.kerf:
                 continue
             d, m = max(beside, key=lambda t: t[0])
@@ -432,18 +434,30 @@ def _end_caps(line: LineString, side: str, near: float, far: float) -> list[Line
 
 def _side_of(line: LineString, p: Point) -> str | None:
     """Which side of ``line`` (direction of travel) the point lies on; None on the line."""
-    if line.distance(p) < NEAR:
-        return None
+    return _sides_of(line, np.array([p], dtype=object))[0]
+
+
+def _sides_of(line: LineString, points: np.ndarray) -> list[str | None]:
+    """``_side_of`` each of ``points`` (an array of Points), asked of GEOS at once."""
+    out: list[str | None] = [None] * len(points)
+    off = np.flatnonzero(shapely.distance(line, points) >= NEAR)
+    if not len(off):
+        return out
     if line.is_closed and len(line.coords) >= 4:
         ring = Polygon(line.coords)
-        inside = ring.contains(p)
-        return "left" if inside == ring.exterior.is_ccw else "right"
-    s = line.project(p)
+        ccw = ring.exterior.is_ccw
+        for k, inside in zip(off.tolist(), shapely.contains(ring, points[off]).tolist()):
+            out[k] = "left" if inside == ccw else "right"
+        return out
+    s = shapely.line_locate_point(line, points[off])
     d = min(1e-3, line.length / 2)
-    a = line.interpolate(max(s - d, 0.0))
-    b = line.interpolate(min(s + d, line.length))
-    cross = (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x)
-    return "left" if cross > 0 else "right"
+    a = shapely.get_coordinates(shapely.line_interpolate_point(line, np.maximum(s - d, 0.0)))
+    b = shapely.get_coordinates(shapely.line_interpolate_point(line, np.minimum(s + d, line.length)))
+    q = shapely.get_coordinates(points[off])
+    cross = (b[:, 0] - a[:, 0]) * (q[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (q[:, 0] - a[:, 0])
+    for k, c in zip(off.tolist(), cross.tolist()):
+        out[k] = "left" if c > 0 else "right"
+    return out
 
 
 def line_parts(geom) -> np.ndarray:
