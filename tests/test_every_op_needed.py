@@ -338,3 +338,4 @@ def test_fastest_also_moves_a_break(monkeypatch):
     cm = _stub(monkeypatch, times)
     job = cm._fastest((None, [None] * 4), {})
     assert [s.top for s in job.stages] == [1, 3]
+

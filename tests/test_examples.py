@@ -210,3 +210,30 @@ def test_no_plan_cuts_faster_than_the_design_bound(compiled, name):
     assert t.total.cutting >= t.design.seconds * (1 - 1e-9)
     assert compiled(name).job.extras["time"]["design_bound_s"] == round(t.design.seconds, 1)
     assert f"laser time is {t.total.seconds / t.design.seconds:.2f}x it" in "\n".join(t.lines())
+
+
+def test_the_campus_plate_s_release_follows_its_offset_and_a_sharp_tip_s_is_dented(compiled):
+    """A release is dented toward its parent only where the sliver between them is wider
+    than a kerf by more than ``SLIVER_TOL``. The campus's rounded site plate has vertices a
+    few 1e-5 mm past its release's edges (the arcs' vertices, kerf-offset): the release is
+    the plain offset of its parent, vertex for vertex. A sharp tip, which the offset inside
+    it cuts off by more than a kerf, still gets its dent."""
+    from stackcad.plan.paths import SLIVER_TOL, offset_path, release_path
+    from stackcad.process.ops import Op
+
+    job = compiled("campus").job
+    kerf, offset = job.process.kerf, job.process.release_offset
+    by_id = {op.id: op for op in job.ops}
+    plate = max((op for op in job.ops if op.kind == "cut" and op.closed), key=lambda op: shapely.Polygon(op.points).area)
+    (release,) = [op for op in job.ops if op.kind == "release" and op.parent == plate.id]
+    line = shapely.LineString(list(plate.points) + [plate.points[0]])
+    sign = 1 if release.side == "left" else -1
+    plain = offset_path(line, sign * offset, set())
+    gaps = shapely.distance(plain, shapely.points(np.asarray(shapely.segmentize(line, 0.05).coords)))
+    assert ((gaps > kerf + 1e-6) & (gaps < 4 * kerf)).sum() > 100  # what the old 1e-6 dented
+    assert gaps[gaps < 4 * kerf].max() < kerf + SLIVER_TOL
+    assert shapely.equals_exact(release_path(by_id[plate.id], sign * offset, kerf), plain, 0)
+    saw = [(0, 0), (40, 0), (40, 20), (20, 2), (0, 20)]  # counter-clockwise: the release inside
+    tip = shapely.Point(40, 20)  # 42 degrees
+    assert offset_path(shapely.LineString(saw + [saw[0]]), offset, set()).distance(tip) > 1.5 * kerf
+    assert release_path(Op(1, 0, "cut", 0, saw, True), offset, kerf).distance(tip) < kerf
