@@ -145,11 +145,12 @@ SLIVER_STEP = 0.05
 """Spacing (mm) of the points at which a release's sliver is measured."""
 
 SLIVER_TOL = 1e-3
-"""mm a release may lie farther than a kerf from its parent without a dent. Each vertex of a
-rounded outline lies a little farther than the offset distance from the offset's edges (a
-0.2 mm release of a plate with 32-gon corners: 6e-5 mm): at 1e-6 every such vertex asked for
-one, thousands of candidates per release for a sliver 60 nm wider than the kerfs that meet
-over it (the simulator lets a sliver reach 1.5 kerfs, ``simulate.machine.SLIVER_MAX``)."""
+"""mm a release may lie farther than a kerf from its parent without a dent. The vertices of a
+rounded outline's laid path lie a little farther than the offset distance from the inward
+offset's edges (up to 6e-5 mm on the campus example's site plate): at 1e-6 every such vertex
+asked for one, about 4,000 candidates for one release, for a sliver 60 nm wider than the
+kerfs that meet over it (the simulator lets a sliver reach 1.5 kerfs,
+``simulate.machine.SLIVER_MAX``)."""
 
 
 def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineString:
