@@ -134,10 +134,9 @@ def _weigh(context, options, rounds: dict, order: str, fewest: Job | None = None
         fewest = _drafted(context, rounds) or _compiled(context, "auto", options, ordered=False, rounds=rounds)
     sheets = _break_candidates(fewest)
     if not sheets:
-        passing = _passing(context, options, rounds, fewest)
-        if _breaks(passing) != _breaks(fewest):  # the draft failed: weigh from the plan that passed
-            return _weigh(context, options, rounds, order, passing)
-        fewest = _finished(context, passing)
+        fewest, failed = _as_delivered(context, options, rounds, fewest)
+        if failed:  # the draft failed: weigh from the plan that passed
+            return _weigh(context, options, rounds, order, fewest)
         return escalated(fewest) if order == "auto" else fewest
     t0 = merged_time(fewest)  # the estimates' measure: its paths as the planner left them
     tried, guessed = [(fewest, t0)], []
@@ -162,10 +161,9 @@ def _weigh(context, options, rounds: dict, order: str, fewest: Job | None = None
     drafted = fewest.__dict__.get(DRAFT, False)
     delivered = not (best is not fewest and t.all_seconds < (1 - BREAK_SAVES) * floor)
     if delivered:  # the fewest stages could be chosen: weighed as they would be delivered
-        passing = _passing(context, options, rounds, fewest)
-        if _breaks(passing) != _breaks(fewest):  # the draft failed: weigh again from the plan that passed
-            return _weigh(context, options, rounds, order, passing)
-        fewest = _finished(context, passing)
+        fewest, failed = _as_delivered(context, options, rounds, fewest)
+        if failed:  # the draft failed: weigh again from the plan that passed
+            return _weigh(context, options, rounds, order, fewest)
         t0 = _timed(fewest)
         tried[0] = (fewest, t0)
         best, t = min(tried, key=lambda jt: jt[1].all_seconds)
@@ -196,12 +194,16 @@ def _drafted(context, rounds: dict) -> Job | None:
     return job
 
 
-def _passing(context, options, rounds: dict, job: Job) -> Job:
-    """``job`` if the simulation judged it; else the fewest stages' plan that passes, planned
-    from the stage plans its draft made (``rounds``)."""
-    if not job.__dict__.get(DRAFT):
-        return job
-    return _compiled(context, "auto", options, ordered=False, rounds=rounds)
+def _as_delivered(context, options, rounds: dict, job: Job) -> tuple[Job, bool]:
+    """(the fewest stages simulated, ordered and measured, False); or, where ``job`` is a
+    draft (``_drafted``) whose plan failed, (the fewest stages' plan that passes, True),
+    planned from the stage plans the draft made (``rounds``), to weigh again from."""
+    passing = job
+    if job.__dict__.get(DRAFT):
+        passing = _compiled(context, "auto", options, ordered=False, rounds=rounds)
+    if _breaks(passing) != _breaks(job):
+        return passing, True
+    return _finished(context, passing), False
 
 
 @dataclass(frozen=True)
