@@ -86,8 +86,9 @@ class SheetMap:
     _grown: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     """What later steps work out from the design this map belongs to, kept as long as it lives:
-    ``stackcad.job.bound``'s boundary pieces, keyed by the maps they were worked out from, and
-    the labels near a fusion strip (``plan.arrangement``), keyed by the half kerf."""
+    ``stackcad.job.bound``'s boundary pieces and a stage's noded boundaries
+    (``plan.arrangement``), keyed by the maps they were worked out from, and the labels near
+    a fusion strip (``plan.arrangement``), keyed by the half kerf."""
 
     @property
     def work_area(self) -> Polygon:

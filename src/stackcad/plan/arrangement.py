@@ -3,6 +3,7 @@ labels on each side in every sheet."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -211,6 +212,23 @@ class Arrangement:
         """The stage's boundaries and ``weld_lines`` ((line, upper sheet), or (line, upper sheet,
         "spiral" | "strength") for spirals) noded into segments, each with its labels (and,
         with ``reach``, the labels within a fusion's reach: ``near_left`` and the like)."""
+        if weld_lines:
+            segments = self._noded(weld_lines)
+        else:
+            # the stage's own boundaries are noded once per design: the planner and the
+            # design's bound (``stackcad.job.bound``) ask for the same stages' (copies: the
+            # planner decides on them)
+            key = ("segments", tuple(map(id, self.maps)), self.first_new, self.top)
+            kept = self.maps[-1].derived
+            if key not in kept:
+                kept[key] = self._noded([])
+            segments = [dataclasses.replace(s) for s in kept[key]]
+        if reach:
+            self._reach(segments)
+        return segments
+
+    def _noded(self, weld_lines: list[tuple]) -> list[Segment]:
+        """``segments`` before the fusions' reach is read."""
         lines = []
         # the top old sheet's boundaries too: a weld of the first new sheet fuses it, and a
         # new outline lying partly over its parts and partly over what was taken out (a
@@ -237,8 +255,6 @@ class Arrangement:
             if not any(i >= self.first_new for i in seg.required) and weld_at is None:
                 continue  # a boundary of an old sheet only, or between surplus and void
             segments.append(oriented(seg))
-        if reach:
-            self._reach(segments)
         return segments
 
     def _reach(self, segments: list[Segment]) -> None:
