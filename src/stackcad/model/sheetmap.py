@@ -88,7 +88,8 @@ class SheetMap:
     """What later steps work out from the design this map belongs to, kept as long as it lives:
     ``stackcad.job.bound``'s boundary pieces and a stage's noded boundaries
     (``plan.arrangement``), keyed by the maps they were worked out from, and the labels near
-    a fusion strip (``plan.arrangement``), keyed by the half kerf."""
+    a fusion strip (``plan.arrangement``), keyed by the half kerf; the release paths of the
+    plans (``plan.stage``), keyed by their parent's path."""
 
     @property
     def work_area(self) -> Polygon:

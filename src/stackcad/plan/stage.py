@@ -394,11 +394,18 @@ class StagePlanner:
                                 f"stages or make sheet {j + 1} surplus there",
                             )
                         )
+        # a release depends on its parent's path alone: the plans a compile weighs (a draft,
+        # then a break's) lay most parents alike, so each is worked out once per design
+        made = self.maps[-1].derived.setdefault("release paths", {})
         for op, (key, _) in zip(parents, paths):
             for side, u in (("left", key[3]), ("right", key[4])):
                 if u is None:
                     continue
-                rel = release_path(op, self.process.release_offset * (1 if side == "left" else -1), self.process.kerf)
+                d = self.process.release_offset * (1 if side == "left" else -1)
+                at = (tuple(op.points), op.closed, d, self.process.kerf)
+                if at not in made:
+                    made[at] = release_path(op, d, self.process.kerf)
+                rel = made[at]
                 if rel is not None:
                     releases.append(
                         self._op("release", u + 1, rel, side=side, parent=op.id, note=f"release of op {op.id}")
