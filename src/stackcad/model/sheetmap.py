@@ -89,7 +89,7 @@ class SheetMap:
     ``stackcad.job.bound``'s boundary pieces and a stage's noded boundaries
     (``plan.arrangement``), keyed by the maps they were worked out from, and the labels near
     a fusion strip (``plan.arrangement``), keyed by the half kerf; the release paths of the
-    plans (``plan.stage``), keyed by their parent's path."""
+    plans and the overlaps with the sheet below (``plan.stage``)."""
 
     @property
     def work_area(self) -> Polygon:

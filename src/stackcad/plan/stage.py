@@ -126,13 +126,22 @@ class StagePlanner:
         """Every connected overlap of one body between sheet i and i+1, i+1 new in this stage."""
         out = []
         for i in range(max(self.first_new - 1, 0), self.top):
+            out += self._overlaps_at(i)
+        return out
+
+    def _overlaps_at(self, i: int) -> list[tuple[str, int, Polygon]]:
+        """``overlaps`` between sheets i and i+1: the same in every stage (once per design)."""
+        kept = self.maps[i + 1].derived.setdefault(("overlaps below", self.process.kerf), {})
+        if id(self.maps[i]) not in kept:
             lower, upper = self.maps[i], self.maps[i + 1]
+            out = []
             for body in sorted({r.label for r in upper.regions if r.label is not None}):
                 shared = lower.geometry(body).intersection(upper.geometry(body))
                 for poly in polygons(shared):
                     if poly.area >= MIN_WELD_AREA and not poly.buffer(-self.process.kerf / 2).is_empty:
                         out.append((body, i, poly))
-        return out
+            kept[id(self.maps[i])] = out
+        return kept[id(self.maps[i])]
 
     def coverage(self, segments: list[Segment], overlaps) -> set[int]:
         """Indices of overlaps that some surviving fusion welds."""
