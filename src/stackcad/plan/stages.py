@@ -205,11 +205,17 @@ def _idle_releases(maps, ops: list[Op], stages: list[Stage], process: Process) -
     one body, along their parent."""
     by_id = {op.id: op for op in ops}
     top = {s.index: s.top for s in stages}
-    return [
-        op for op in ops
-        if op.kind == "release" and op.parent in by_id and op.stage in top
-        and _joins_only_surplus(maps, by_id[op.parent], op, top[op.stage], process.kerf)
-    ]
+    # the plans a compile weighs release most parents alike: each answer is kept per design
+    kept = maps[-1].derived.setdefault(("joins only surplus", process.kerf), {})
+
+    def idle(op: Op) -> bool:
+        parent = by_id[op.parent]
+        key = (tuple(parent.points), parent.closed, op.side, op.sheet, top[op.stage])
+        if key not in kept:
+            kept[key] = _joins_only_surplus(maps, parent, op, top[op.stage], process.kerf)
+        return kept[key]
+
+    return [op for op in ops if op.kind == "release" and op.parent in by_id and op.stage in top and idle(op)]
 
 
 def _blamed(group: list[Op], errors) -> list[Op]:
