@@ -14,7 +14,7 @@ from shapely import STRtree
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import unary_union
 
-from ..model.geometry import GRID
+from ..model.geometry import GRID, polygons
 from ..model.sheetmap import OUTSIDE
 from .paths import is_ring, node_key
 
@@ -386,6 +386,22 @@ class Arrangement:
                 labs = {self.label(sheet, p)}
             res.append(frozenset(labs) if labs else frozenset({None}))
         return tuple(res)
+
+
+def overlaps_at(maps, i: int, kerf: float) -> list[tuple[str, int, Polygon]]:
+    """Every connected overlap of one body between sheets ``i`` and ``i + 1`` that a weld
+    could hold (``MIN_WELD_AREA``, wider than a kerf): the same in every stage holding both,
+    so worked out once per design (kept on the upper sheet's map)."""
+    kept = maps[i + 1].derived.setdefault(("overlaps below", kerf), {})
+    if id(maps[i]) not in kept:
+        lower, upper = maps[i], maps[i + 1]
+        out = []
+        for body in sorted({r.label for r in upper.regions if r.label is not None}):
+            for poly in polygons(lower.geometry(body).intersection(upper.geometry(body))):
+                if poly.area >= MIN_WELD_AREA and not poly.buffer(-kerf / 2).is_empty:
+                    out.append((body, i, poly))
+        kept[id(maps[i])] = out
+    return kept[id(maps[i])]
 
 
 def _touching(overlaps) -> list[tuple[int, int]]:

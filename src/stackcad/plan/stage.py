@@ -13,7 +13,6 @@ from shapely.geometry import LineString, Polygon
 from shapely.ops import substring
 
 from ..errors import PlanError, fmt_point
-from ..model.geometry import polygons
 from ..model.sheetmap import SheetMap, WeldRequest
 from ..process.constants import Process
 from ..process.ops import Op, Stage
@@ -24,6 +23,7 @@ from .arrangement import (
     Arrangement,
     Segment,
     junctions_of,
+    overlaps_at,
     samples_of,
     segments_of,
 )
@@ -124,24 +124,8 @@ class StagePlanner:
     # -- welds --------------------------------------------------------------------
     def overlaps(self) -> list[tuple[str, int, Polygon]]:
         """Every connected overlap of one body between sheet i and i+1, i+1 new in this stage."""
-        out = []
-        for i in range(max(self.first_new - 1, 0), self.top):
-            out += self._overlaps_at(i)
-        return out
-
-    def _overlaps_at(self, i: int) -> list[tuple[str, int, Polygon]]:
-        """``overlaps`` between sheets i and i+1: the same in every stage (once per design)."""
-        kept = self.maps[i + 1].derived.setdefault(("overlaps below", self.process.kerf), {})
-        if id(self.maps[i]) not in kept:
-            lower, upper = self.maps[i], self.maps[i + 1]
-            out = []
-            for body in sorted({r.label for r in upper.regions if r.label is not None}):
-                shared = lower.geometry(body).intersection(upper.geometry(body))
-                for poly in polygons(shared):
-                    if poly.area >= MIN_WELD_AREA and not poly.buffer(-self.process.kerf / 2).is_empty:
-                        out.append((body, i, poly))
-            kept[id(self.maps[i])] = out
-        return kept[id(self.maps[i])]
+        interfaces = range(max(self.first_new - 1, 0), self.top)
+        return [o for i in interfaces for o in overlaps_at(self.maps, i, self.process.kerf)]
 
     def coverage(self, segments: list[Segment], overlaps) -> set[int]:
         """Indices of overlaps that some surviving fusion welds."""

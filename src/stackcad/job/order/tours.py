@@ -268,27 +268,29 @@ class Tour:
     def _or_opt(self, i: int) -> bool:
         """Move the one to three paths at position ``i`` next to a neighbour, either way
         round; a single closed path moves with the vertex best between its new neighbours."""
-        n = len(self.seq)
-        for length in (1, 2, 3):
+        seq, ent, ext, pos, near, dist = self.seq, self.ent, self.ext, self.pos, self.near, math.dist
+        n = len(seq)
+        for length in (1, 2, 3):  # the sweep's inner loop: positions read in place, not by method
             if i + length > n:
                 break
-            chain = self.seq[i : i + length]
-            f, l = chain[0], chain[-1]
-            P, N = self._before(i), self._after(i + length)
-            gain = math.dist(P, self.ent[f]) + (math.dist(self.ext[l], N) - math.dist(P, N) if N else 0.0)
+            f, l = seq[i], seq[i + length - 1]
+            P = ext[seq[i - 1]] if i > 0 else self.start
+            N = ent[seq[i + length]] if i + length < n else None
+            gain = dist(P, ent[f]) + (dist(ext[l], N) - dist(P, N) if N else 0.0)
             ring = self.paths[f].points if length == 1 and self.paths[f].closed else None
             spots = set()
-            for m in (*self.near[f], *self.near[l]):
-                spots.update((self.pos[m], self.pos[m] - 1))  # after m, before m
+            for m in (*near[f], *near[l]):
+                spots.update((pos[m], pos[m] - 1))  # after m, before m
             for q in sorted(spots):
                 if i - 1 <= q <= i + length - 1:
                     continue
-                A, B = self._before(q + 1), self._after(q + 1)
-                base = math.dist(A, B) if B else 0.0
+                A = ext[seq[q]] if q >= 0 else self.start
+                B = ent[seq[q + 1]] if q + 1 < n else None
+                base = dist(A, B) if B else 0.0
                 if ring is not None:
                     path = self.paths[f]
-                    near_a = math.dist(A, path.centre) - path.radius
-                    near_b = math.dist(B, path.centre) - path.radius if B else 0.0
+                    near_a = dist(A, path.centre) - path.radius
+                    near_b = dist(B, path.centre) - path.radius if B else 0.0
                     if near_a + near_b - base - gain > -TOL:
                         continue  # no vertex can gain here
                     via = np.hypot(*(ring - A).T) + (np.hypot(*(ring - B).T) if B else 0.0)
@@ -299,8 +301,8 @@ class Tour:
                         return True
                     continue
                 for rev in (False, True):
-                    head, tail = (self.ext[l], self.ent[f]) if rev else (self.ent[f], self.ext[l])
-                    add = math.dist(A, head) + (math.dist(tail, B) if B else 0.0) - base
+                    head, tail = (ext[l], ent[f]) if rev else (ent[f], ext[l])
+                    add = dist(A, head) + (dist(tail, B) if B else 0.0) - base
                     if add - gain < -TOL and self._can_move(i, length, q, rev):
                         self._move(i, length, q, rev)
                         return True
