@@ -252,3 +252,28 @@ def test_compile_collects_young_garbage_less_often_and_sets_the_thresholds_back(
     with pytest.raises(RuntimeError):
         slider().compile()
     assert gc.get_threshold() == before
+
+
+def test_a_design_s_plans_share_their_noding_release_paths_and_overlaps_keyed_by_the_process(monkeypatch):
+    """The plans a compile weighs (a draft, a break's) and the design's bound ask for the same
+    stages' noded boundaries, the same parents' release paths and the same overlaps between
+    sheets: each is worked out once per design. Planned again over the same maps, none is
+    worked out again; with another kerf, what depends on it is, and the ops are those of
+    fresh maps with that kerf (the caches are keyed by what they depend on)."""
+    import stackcad.plan.stage as stage_mod
+
+    def ops_of(found):
+        return [op.to_dict() for op in found[0]]
+
+    maps, process = slider().sheet_maps(), Process()
+    first = ops_of(plan(maps, process, stages=[[0, 1], [2]]))
+    noded = _counting(monkeypatch, arrangement.Arrangement, "_noded")
+    releases = _counting(monkeypatch, stage_mod, "release_path")
+    overlaps = _counting(monkeypatch, arrangement, "polygons")
+    assert ops_of(plan(maps, process, stages=[[0, 1], [2]])) == first
+    assert not releases and not overlaps
+    assert all(args[1] for args in noded)  # only the stage's welds and spirals noded in anew
+    wider = dataclasses.replace(Process(), kerf=0.3, release_offset=0.3)
+    again = ops_of(plan(maps, wider, stages=[[0, 1], [2]]))
+    assert releases and overlaps
+    assert again == ops_of(plan(slider().sheet_maps(), wider, stages=[[0, 1], [2]])) != first
