@@ -270,10 +270,11 @@ def test_a_design_s_plans_share_their_noding_release_paths_and_overlaps_keyed_by
     noded = _counting(monkeypatch, arrangement.Arrangement, "_noded")
     releases = _counting(monkeypatch, stage_mod, "release_path")
     overlaps = _counting(monkeypatch, arrangement, "polygons")
+    joins = _counting(monkeypatch, stages_mod, "_joins_only_surplus")
     assert ops_of(plan(maps, process, stages=[[0, 1], [2]])) == first
-    assert not releases and not overlaps
+    assert not releases and not overlaps and not joins
     assert all(args[1] for args in noded)  # only the stage's welds and spirals noded in anew
-    wider = dataclasses.replace(Process(), kerf=0.3, release_offset=0.3)
+    wider = Process(kerf=0.3)
     again = ops_of(plan(maps, wider, stages=[[0, 1], [2]]))
-    assert releases and overlaps
+    assert releases and overlaps and joins
     assert again == ops_of(plan(slider().sheet_maps(), wider, stages=[[0, 1], [2]])) != first

@@ -37,6 +37,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from shapely.geometry import LineString, Polygon
 
+from ..model.sheetmap import design_memo
 from ..plan.arrangement import NEAR, Arrangement, Segment
 from ..plan.stage import fusion_kind
 from .pens import deliver
@@ -140,11 +141,10 @@ def _lines(job: Job) -> list[_Line]:
     a compile's estimates and plans are each another Job over the same maps."""
     if not job.sheet_maps:
         return []
-    maps = job.sheet_maps
-    key = ("bound lines", tuple(map(id, maps)), tuple((s.index, tuple(s.sheets)) for s in job.stages), job.process)
-    cached = maps[-1].derived.get(key)
-    if cached is not None:
-        return cached
+    kept = design_memo(job.sheet_maps, ("bound lines", job.process))
+    key = tuple((s.index, tuple(s.sheets)) for s in job.stages)
+    if key in kept:
+        return kept[key]
     out = []
     first_new = 0
     for stage in sorted(job.stages, key=lambda s: s.index):
@@ -154,7 +154,7 @@ def _lines(job: Job) -> list[_Line]:
             if req:
                 out.append(_line(seg, stage.index, stage.top, min(req), job.process.release_offset))
         first_new = stage.top + 1
-    maps[-1].derived[key] = out
+    kept[key] = out
     return out
 
 

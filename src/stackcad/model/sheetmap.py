@@ -8,7 +8,7 @@ from ``job.json`` carries the same maps.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterator
+from typing import Iterator, Sequence
 
 from shapely.geometry import LineString, MultiLineString, Point, Polygon, box
 from shapely.ops import linemerge, unary_union
@@ -85,11 +85,10 @@ class SheetMap:
     _boundaries: list | None = field(default=None, init=False, repr=False, compare=False)
     _grown: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
-    """What later steps work out from the design this map belongs to, kept as long as it lives:
-    ``stackcad.job.bound``'s boundary pieces and a stage's noded boundaries
-    (``plan.arrangement``), keyed by the maps they were worked out from, and the labels near
-    a fusion strip (``plan.arrangement``), keyed by the half kerf; the release paths of the
-    plans and the overlaps with the sheet below (``plan.stage``)."""
+    """What later steps work out from this map alone (the labels near a fusion strip,
+    ``plan.arrangement``, keyed by the half kerf), and, on a design's top map, what they work
+    out from several of its maps (``design_memo``): kept as long as the map lives, so the
+    plans and estimates a compile weighs over the same maps each read it."""
 
     @property
     def work_area(self) -> Polygon:
@@ -184,3 +183,13 @@ def _lines(geom) -> list[LineString]:
         return []
     merged = linemerge(parts)
     return list(merged.geoms) if hasattr(merged, "geoms") else [merged]
+
+
+def design_memo(maps: Sequence[SheetMap], name) -> dict:
+    """A dict for what ``name`` works out from ``maps`` (a design's, bottom first), kept on the
+    top one: the plans and estimates a compile weighs over the same maps share it. Keyed by
+    the maps' ids and holding the maps, so no other map can take one's id while it lives."""
+    key = (name, tuple(map(id, maps)))
+    if key not in maps[-1].derived:
+        maps[-1].derived[key] = (tuple(maps), {})
+    return maps[-1].derived[key][1]

@@ -4,6 +4,7 @@ labels on each side in every sheet."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -15,7 +16,7 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import unary_union
 
 from ..model.geometry import GRID, polygons
-from ..model.sheetmap import OUTSIDE
+from ..model.sheetmap import OUTSIDE, design_memo
 from .paths import is_ring, node_key
 
 
@@ -170,13 +171,14 @@ class Arrangement:
         self.top = stage.top
         self.first_new = first_new
         self.sheets = list(range(0, self.top + 1))
-        self._void = self._removed_surplus()
         self._slivers: dict[int, tuple] = {}
         self._near_memo: dict[tuple, tuple] = {}
 
     # -- labels -------------------------------------------------------------------
-    def _removed_surplus(self) -> list:
-        """Per old sheet: the surplus a user takes out between stages (no body above it)."""
+    @functools.cached_property
+    def _void(self) -> list:
+        """Per old sheet: the surplus a user takes out between stages (no body above it).
+        Made when a label is first read (a stage whose segments were noded before reads none)."""
         out = []
         for j in range(self.first_new):
             above = unary_union([maps_geom for i in range(j + 1, self.first_new) for maps_geom in self._bodies(i)])
@@ -218,11 +220,10 @@ class Arrangement:
             # the stage's own boundaries are noded once per design: the planner and the
             # design's bound (``stackcad.job.bound``) ask for the same stages' (copies: the
             # planner decides on them)
-            key = ("segments", tuple(map(id, self.maps)), self.first_new, self.top)
-            kept = self.maps[-1].derived
-            if key not in kept:
-                kept[key] = self._noded([])
-            segments = [dataclasses.replace(s) for s in kept[key]]
+            kept = design_memo(self.maps, "segments")
+            if (self.first_new, self.top) not in kept:
+                kept[self.first_new, self.top] = self._noded([])
+            segments = [dataclasses.replace(s) for s in kept[self.first_new, self.top]]
         if reach:
             self._reach(segments)
         return segments
@@ -388,20 +389,20 @@ class Arrangement:
         return tuple(res)
 
 
-def overlaps_at(maps, i: int, kerf: float) -> list[tuple[str, int, Polygon]]:
+def overlaps_at(maps, i: int, kerf: float) -> tuple[tuple[str, int, Polygon], ...]:
     """Every connected overlap of one body between sheets ``i`` and ``i + 1`` that a weld
     could hold (``MIN_WELD_AREA``, wider than a kerf): the same in every stage holding both,
-    so worked out once per design (kept on the upper sheet's map)."""
-    kept = maps[i + 1].derived.setdefault(("overlaps below", kerf), {})
-    if id(maps[i]) not in kept:
+    so worked out once per design."""
+    kept = design_memo(maps[i : i + 2], "overlaps")
+    if kerf not in kept:
         lower, upper = maps[i], maps[i + 1]
         out = []
         for body in sorted({r.label for r in upper.regions if r.label is not None}):
             for poly in polygons(lower.geometry(body).intersection(upper.geometry(body))):
                 if poly.area >= MIN_WELD_AREA and not poly.buffer(-kerf / 2).is_empty:
                     out.append((body, i, poly))
-        kept[id(maps[i])] = out
-    return kept[id(maps[i])]
+        kept[kerf] = tuple(out)
+    return kept[kerf]
 
 
 def _touching(overlaps) -> list[tuple[int, int]]:

@@ -13,7 +13,7 @@ from shapely.geometry import LineString, Polygon
 from shapely.ops import substring
 
 from ..errors import PlanError, fmt_point
-from ..model.sheetmap import SheetMap, WeldRequest
+from ..model.sheetmap import SheetMap, WeldRequest, design_memo
 from ..process.constants import Process
 from ..process.ops import Op, Stage
 from .arrangement import (
@@ -389,13 +389,13 @@ class StagePlanner:
                         )
         # a release depends on its parent's path alone: the plans a compile weighs (a draft,
         # then a break's) lay most parents alike, so each is worked out once per design
-        made = self.maps[-1].derived.setdefault("release paths", {})
+        made = design_memo(self.maps, ("release paths", self.process.kerf))
         for op, (key, _) in zip(parents, paths):
             for side, u in (("left", key[3]), ("right", key[4])):
                 if u is None:
                     continue
                 d = self.process.release_offset * (1 if side == "left" else -1)
-                at = (tuple(op.points), op.closed, d, self.process.kerf)
+                at = (tuple(op.points), op.closed, d)
                 if at not in made:
                     made[at] = release_path(op, d, self.process.kerf)
                 rel = made[at]

@@ -8,7 +8,7 @@ import numpy as np
 from shapely.ops import unary_union
 
 from ..errors import PlanError, fmt_point
-from ..model.sheetmap import OUTSIDE, SheetMap, WeldRequest
+from ..model.sheetmap import OUTSIDE, SheetMap, WeldRequest, design_memo
 from ..process.constants import Process
 from ..process.ops import Op, Stage, fill_stage, operator_steps
 from ..simulate import simulate
@@ -206,7 +206,7 @@ def _idle_releases(maps, ops: list[Op], stages: list[Stage], process: Process) -
     by_id = {op.id: op for op in ops}
     top = {s.index: s.top for s in stages}
     # the plans a compile weighs release most parents alike: each answer is kept per design
-    kept = maps[-1].derived.setdefault(("joins only surplus", process.kerf), {})
+    kept = design_memo(maps, ("joins only surplus", process.kerf))
 
     def idle(op: Op) -> bool:
         parent = by_id[op.parent]
