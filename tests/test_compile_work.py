@@ -278,3 +278,39 @@ def test_a_design_s_plans_share_their_noding_release_paths_and_overlaps_keyed_by
     again = ops_of(plan(maps, wider, stages=[[0, 1], [2]]))
     assert releases and overlaps and joins
     assert again == ops_of(plan(slider().sheet_maps(), wider, stages=[[0, 1], [2]])) != first
+
+
+
+def test_a_plan_with_an_unproven_heal_that_the_machine_refuses_is_judged_for_trapped_surplus_only(monkeypatch):
+    """The scissors' one-stage plan heals across a gap a release doubled: the machine refuses
+    that heal, so the plan fails whatever else the judge finds, and the search reads only its
+    trapped surplus. It is judged for that alone; the plan found is the one a full judging finds."""
+    from conftest import example
+
+    from stackcad.simulate.outcome import INVALID_OP, SPLIT_BODY, TRAPPED, UNWANTED_SEVER
+
+    stack = example("scissors").stack
+    maps, process, requests = stack.sheet_maps(), Process(), stack.weld_requests(Process())
+    one_stage = stages_mod._stages(set(), len(maps), {})
+    ops, hints = stages_mod._plan_stages(maps, process, one_stage, requests)
+    assert any(h.soft for h in hints)
+    full = simulate(maps, ops, one_stage, process)
+    quick = simulate(maps, ops, one_stage, process, only=frozenset({TRAPPED}))
+    assert {INVALID_OP, SPLIT_BODY, UNWANTED_SEVER} <= {p.kind for p in full.problems}
+    assert INVALID_OP in {p.kind for p in quick.problems} <= {INVALID_OP, TRAPPED}
+    for kind in (INVALID_OP, TRAPPED):
+        assert [p.message for p in quick.problems if p.kind == kind] == [p.message for p in full.problems if p.kind == kind]
+
+    real, asked = stages_mod.simulate, []
+
+    def counted(*args, only=None, **kwargs):
+        asked.append(only)
+        return real(*args, only=only, **kwargs)
+
+    monkeypatch.setattr(stages_mod, "simulate", counted)
+    found = plan(maps, process, requests=requests)
+    assert asked == [frozenset({TRAPPED}), None]  # the one stage for trapped surplus, the two in full
+    monkeypatch.setattr(stages_mod, "simulate", lambda *a, only=None, **k: real(*a, **k))  # all in full
+    in_full = plan(maps, process, requests=requests)
+    assert [op.to_dict() for op in found[0]] == [op.to_dict() for op in in_full[0]]
+    assert [s.to_dict() for s in found[1]] == [s.to_dict() for s in in_full[1]] and len(found[1]) == 2

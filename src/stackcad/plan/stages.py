@@ -12,7 +12,7 @@ from ..model.sheetmap import OUTSIDE, SheetMap, WeldRequest, design_memo
 from ..process.constants import Process
 from ..process.ops import Op, Stage, fill_stage, operator_steps
 from ..simulate import simulate
-from ..simulate.outcome import piece_dict, sheets_text
+from ..simulate.outcome import INVALID_OP, TRAPPED, piece_dict, sheets_text
 from .arrangement import MIN_WELD_AREA
 from .paths import side_points
 from .stage import Hint, StagePlanner
@@ -61,7 +61,7 @@ def plan(
             breaks |= set(new)
             reasons.update(new)
             continue
-        ops, outcome = _judged(maps, ops, stage_list, process, whole_first=any(h.soft for h in hints))
+        ops, outcome = _judged(maps, ops, stage_list, process, whole_first=any(h.soft for h in hints), searching=not fixed)
         if outcome.ok:
             if not fixed and len(breaks) > len(deep):
                 found = _fewer_breaks(maps, process, breaks, set(deep), reasons, requests, failed)
@@ -144,7 +144,7 @@ def _one_more_break(maps, process, breaks: set[int], reasons: dict, requests) ->
     return None
 
 
-def _judged(maps, ops: list[Op], stages: list[Stage], process: Process, whole_first: bool = False):
+def _judged(maps, ops: list[Op], stages: list[Stage], process: Process, whole_first: bool = False, searching: bool = False):
     """(ops, outcome): the plan without the releases it does not need, and its simulation.
 
     The rules release a side wherever a fusion's melt may reach another label, which at a
@@ -157,7 +157,10 @@ def _judged(maps, ops: list[Op], stages: list[Stage], process: Process, whole_fi
     the candidates on the sides whose fusions the failure names stay and the rest are tried
     again, and where it names none, each half in turn, down to single ones.
     ``whole_first``: the plan is likely to fail (a heal the profile does not prove), so it is
-    judged whole first, and the candidates are tried only if it passes."""
+    judged whole first, and the candidates are tried only if it passes; ``searching``: ``plan``
+    looks for more breaks, and from a failed plan reads only its trapped surplus (then, where
+    the machine refuses an op, the plan fails whatever else the judge finds, and nothing else
+    is judged: a fifth to a third of that simulation, its severs and trims)."""
     idle = _idle_releases(maps, ops, stages, process)
 
     def without(group: list[Op]):
@@ -184,11 +187,11 @@ def _judged(maps, ops: list[Op], stages: list[Stage], process: Process, whole_fi
                 elif len(half) > 1:
                     drop(half, result)
 
-    if not idle:
-        return ops, simulate(maps, ops, stages, process)
-    if whole_first:
-        outcome = simulate(maps, ops, stages, process)
-        if not outcome.ok:
+    if whole_first or not idle:
+        outcome = simulate(maps, ops, stages, process, only=frozenset({TRAPPED})) if whole_first and searching else None
+        if outcome is None or not any(p.kind == INVALID_OP for p in outcome.problems):
+            outcome = simulate(maps, ops, stages, process)
+        if not idle or not outcome.ok:
             return ops, outcome
     trial, result = without(idle)
     if result.ok:

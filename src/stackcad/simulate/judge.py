@@ -49,17 +49,21 @@ class Judge:
                 self.culprit.setdefault(int(part.piece_of_cell[a]), link)
                 self.fusions[int(part.piece_of_cell[a])].add((link[2].op.id, link[2].side))
 
-    def problems(self) -> list[Problem]:
+    def problems(self, kinds: frozenset[str] | None = None) -> list[Problem]:
+        """Every problem of the pieces, or only those of ``kinds`` (the rest not looked for)."""
+        wanted = lambda kind: kinds is None or kind in kinds  # noqa: E731
         found = []
-        for body in self.design.bodies:
-            found += self._split(body)
+        if wanted(SPLIT_BODY):
+            for body in self.design.bodies:
+                found += self._split(body)
         for piece in self.part.pieces:
-            if len(piece.labels) > 1:
+            if len(piece.labels) > 1 and wanted(STUCK):
                 found.append(self._stuck(piece))
-            elif piece.is_surplus:
+            elif len(piece.labels) <= 1 and piece.is_surplus and wanted(TRAPPED):
                 found += self._trapped(piece)
-        for sheet in self.part.sheets:
-            found += self._unwanted_severs(sheet)
+        if wanted(UNWANTED_SEVER) or wanted(DECLARED_SEVER):
+            for sheet in self.part.sheets:
+                found += self._unwanted_severs(sheet)
         return found
 
     # split body

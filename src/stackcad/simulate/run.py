@@ -12,7 +12,7 @@ from ..process.constants import DEFAULT_PROCESS, Process
 from ..process.ops import Op, Stage
 from .judge import Judge, invalid_op
 from .machine import TINY, Machine
-from .outcome import Lifted, Outcome
+from .outcome import UNDERSIZE, Lifted, Outcome
 from .pieces import Design, Partition
 from .size import trims
 
@@ -23,6 +23,7 @@ def simulate(
     stages: list[Stage],
     process: Process = DEFAULT_PROCESS,
     keep: Sequence[tuple[int, tuple[float, float]]] = (),
+    only: frozenset[str] | None = None,
 ) -> Outcome:
     """Run ``ops`` stage by stage over the sheets and judge the pieces that come out.
 
@@ -33,7 +34,9 @@ def simulate(
     from shifting. ``keep`` names
     pieces to leave in all the same, ``(stage index, point inside it)``, with what lies
     under them: what happens if the user leaves a piece in (the planner asks which pieces
-    must come out). ``Outcome.lifted`` lists what was lifted.
+    must come out). ``Outcome.lifted`` lists what was lifted. ``only``: the kinds of problem
+    to judge (every op the machine refuses is reported all the same), for a search that reads
+    no others: the outcome says nothing of the rest.
     """
     stages = sorted(stages, key=lambda s: s.index) or [Stage(0, [m.index for m in sheet_maps])]
     machine = Machine(sheet_maps, process)
@@ -70,8 +73,9 @@ def simulate(
                 machine.lift(piece)
                 lifted.append(Lifted(stage.index, piece, tuple(sorted(under))))
     part = Partition(machine, design, stages[-1].sheets)
-    problems += Judge(part, machine, design).problems()
-    problems += trims(machine, sheet_maps, frozenset(s.top for s in stages[:-1]))
+    problems += Judge(part, machine, design).problems(only)
+    if only is None or UNDERSIZE in only:
+        problems += trims(machine, sheet_maps, frozenset(s.top for s in stages[:-1]))
     return Outcome(part.pieces, problems, lifted, machine)
 
 
