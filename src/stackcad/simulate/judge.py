@@ -51,7 +51,7 @@ class Judge:
 
     def problems(self, kinds: frozenset[str] | None = None) -> list[Problem]:
         """Every problem of the pieces, or only those of ``kinds`` (the rest not looked for)."""
-        wanted = lambda kind: kinds is None or kind in kinds  # noqa: E731
+        wanted = lambda kind: kinds is None or kind in kinds
         found = []
         if wanted(SPLIT_BODY):
             for body in self.design.bodies:
