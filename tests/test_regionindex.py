@@ -59,13 +59,31 @@ def test_region_at_is_the_whole_regions_first_hit(points):
     assert list(index.regions_at(pts)) == [-1 if e is None else e for e in expected]
 
 
-def test_overlap_areas_sum_the_pieces_to_the_whole():
+@pytest.mark.parametrize("disjoint", [False, True])
+def test_overlap_areas_sum_the_pieces_to_the_whole(disjoint, monkeypatch):
+    """And where the regions tile their box (``disjoint``, as a sheet's do), a probe inside it
+    that overlaps one region's pieces only takes its whole area without an overlay."""
     surplus, holes = surplus_with_holes(60)
     regions = [surplus, *holes]
     rnd = random.Random(3)
     probes = np.array([box(x, y, x + rnd.uniform(0.1, 20), y + rnd.uniform(0.1, 20))
                        for x, y in ((rnd.uniform(-5, 120), rnd.uniform(-5, 120)) for _ in range(200))], dtype=object)
-    pi, ri, areas = RegionIndex(regions).overlap_areas(probes)
+    probes = np.concatenate([probes, [box(x, 0.5, x + 30, 0.9) for x in range(0, 80, 7)]])  # along the edge: in the surplus
+    index = RegionIndex(regions, disjoint=disjoint)
+    assert (index.box is not None) == disjoint
+    index.overlap_areas(probes[:1])  # the pieces made
+    overlays = []
+    real = shapely.intersection
+    monkeypatch.setattr(shapely, "intersection", lambda a, b: overlays.append(len(a)) or real(a, b))
+    pi, ri, areas = index.overlap_areas(probes)
+    monkeypatch.undo()
+    if disjoint:  # the strips along the edge cross pieces of the surplus only: none overlaid
+        baseline = RegionIndex(regions)
+        baseline.overlap_areas(probes[:1])
+        monkeypatch.setattr(shapely, "intersection", lambda a, b: overlays.append(-len(a)) or real(a, b))
+        baseline.overlap_areas(probes)
+        monkeypatch.undo()
+        assert 0 < overlays[0] <= -overlays[1] - 11
     got = {(int(p), int(r)): a for p, r, a in zip(pi, ri, areas)}
     for p, probe in enumerate(probes):
         for r, region in enumerate(regions):

@@ -10,7 +10,9 @@ with their square. The index answers from small polygons instead:
   larger side of a piece's box until it is small enough (a k-d split: it follows where the
   vertices are, dense downtown or sparse at the edge of a plate), the pieces in an STRtree.
   An overlap's area with a region is the sum of its areas with the region's pieces (most
-  of them need no overlay: a piece holds the probe whole, or only touches it).
+  of them need no overlay: a piece holds the probe whole, or only touches it; and where the
+  regions tile their box, as a sheet's do, a probe inside it that overlaps pieces of one
+  region only lies in that region: its whole area, whichever pieces it crosses).
 """
 
 from __future__ import annotations
@@ -30,13 +32,25 @@ _MIN_SIDE = 1e-3
 stays in one piece, however many."""
 
 
-class RegionIndex:
-    """Point and area queries on ``polygons`` (the regions of one sheet, in their order)."""
+TILE_SLACK = 1e-5
+"""Area (mm²) by which disjoint regions may fall short of their box and still tile it: a
+tenth of the least overlap a fusion's reach counts (``stackcad.plan.arrangement``)."""
 
-    def __init__(self, polygons: Sequence[Polygon]):
+
+class RegionIndex:
+    """Point and area queries on ``polygons`` (the regions of one sheet, in their order);
+    ``disjoint``: their interiors do not overlap (a sheet's regions)."""
+
+    def __init__(self, polygons: Sequence[Polygon], disjoint: bool = False):
         self.polygons = np.array(list(polygons), dtype=object)
         self.tree = STRtree(self.polygons)
         """The regions' boxes."""
+        self.box: tuple[float, float, float, float] | None = None
+        """The box the regions tile, if they do."""
+        if disjoint and len(self.polygons):
+            x0, y0, x1, y1 = shapely.total_bounds(self.polygons).tolist()
+            if abs((x1 - x0) * (y1 - y0) - float(shapely.area(self.polygons).sum())) <= TILE_SLACK:
+                self.box = (x0, y0, x1, y1)
         self._prepared = False
         self._pieces: np.ndarray | None = None
         self._owner: np.ndarray | None = None
@@ -83,16 +97,36 @@ class RegionIndex:
             return empty, empty, np.zeros(0)
         # most pairs need no overlay: a piece holds the probe whole, or only touches it
         areas = shapely.area(probes[pi])
-        rest = np.flatnonzero(~shapely.contains(pieces[qi], probes[pi]))
+        whole = shapely.contains(pieces[qi], probes[pi])
+        rest = np.flatnonzero(~whole)
         touch = shapely.touches(pieces[qi[rest]], probes[pi[rest]])
         areas[rest[touch]] = 0.0
         rest = rest[~touch]
+        if self.box is not None and len(rest):
+            rest = self._within_one(probes, pi[whole], pi, qi, rest, areas)
         areas[rest] = shapely.area(shapely.intersection(probes[pi[rest]], pieces[qi[rest]]))
         n = len(self.polygons)
         key, inverse = np.unique(pi * n + owner[qi], return_inverse=True)
         total = np.zeros(len(key))
         np.add.at(total, inverse, areas)
         return key // n, key % n, total
+
+    def _within_one(self, probes, held, pi, qi, rest, areas) -> np.ndarray:
+        """``rest`` (the pairs that overlap in part) less those of the probes that lie in one
+        region: inside the box the regions tile, overlapping pieces of that region only (any
+        other piece they meet, they only touch) and held whole by none (``held``). Such a probe's
+        area is all that region's: its first pair keeps the probe's area (``areas``), the others 0."""
+        probe, owner = pi[rest], self._owner[qi[rest]]
+        groups, first, group = np.unique(probe, return_index=True, return_inverse=True)
+        lo, hi = np.full(len(groups), len(self.polygons)), np.full(len(groups), -1)
+        np.minimum.at(lo, group, owner)
+        np.maximum.at(hi, group, owner)
+        x0, y0, x1, y1 = self.box
+        b = shapely.bounds(probes[groups])
+        inside = (b[:, 0] >= x0) & (b[:, 1] >= y0) & (b[:, 2] <= x1) & (b[:, 3] <= y1)
+        alone = ((lo == hi) & inside & ~np.isin(groups, held))[group]
+        areas[rest[alone & (np.arange(len(rest)) != first[group])]] = 0.0
+        return rest[~alone]
 
     def _split(self) -> tuple[np.ndarray, np.ndarray, STRtree]:
         if self._piece_tree is None:

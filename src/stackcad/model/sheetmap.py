@@ -111,7 +111,7 @@ class SheetMap:
     def region_index(self) -> RegionIndex:
         """The regions' spatial index (``regions`` in order), built on first use."""
         if self._index is None:
-            self._index = RegionIndex([r.polygon for r in self.regions])
+            self._index = RegionIndex([r.polygon for r in self.regions], disjoint=True)
         return self._index
 
     def grown_index(self, d: float) -> tuple[RegionIndex, list[str]]:
