@@ -437,3 +437,20 @@ def test_long_lists_of_bodies_are_cut_short():
     out = run([sheet(0, *bodies)], Ops())
     (p,) = out.errors
     assert p.kind == "stuck" and "body 'b0', body 'b1', body 'b2' and 3 more" in p.message
+
+
+def test_a_release_zone_is_made_round_as_well_only_where_its_line_turns_back():
+    """A mitred buffer holds the round one wherever the line turns by a right angle or less:
+    only a line that turns back (a spur's tip) needs the union of both."""
+    from shapely.geometry import LineString
+
+    from stackcad.simulate.machine import _turns_back
+
+    gentle = [LineString([(0, 0), (10, 0), (10, 10), (0, 10), (0, 0)]), LineString([(0, 0), (10, 0), (15, 3), (15, 9)])]
+    spur = LineString([(0, 0), (10, 0), (5, 0)])  # back along itself: the mitre leaves a notch at the tip
+    assert not any(_turns_back(line) for line in gentle) and _turns_back(spur)
+    assert _turns_back(LineString([(0, 0), (10, 0), (0, 0.5)]))
+    for line in [*gentle, spur]:
+        mitre = line.buffer(0.3, cap_style="round", join_style="mitre")
+        both = mitre.union(line.buffer(0.3, cap_style="round", join_style="round"))
+        assert (both.difference(mitre).area > 1e-3) == (line is spur)

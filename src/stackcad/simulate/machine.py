@@ -157,11 +157,11 @@ class Machine:
             reach = self.process.release_offset + 2 * FUSION_WIDTH
             # round ends: the release melts around its tip too, where the parent turns
             # back to a junction (kerf-offset paths end in a short leg to their junction)
-            # (and round too: a mitre folds back on itself at a spur's tip, leaving a notch)
-            zone = shapely.union(
-                line.buffer(reach, cap_style="round", join_style="mitre"),
-                line.buffer(reach, cap_style="round", join_style="round"),
-            )
+            # (and round too where the line turns back: a mitre folds back on itself at a
+            # spur's tip, leaving a notch; at gentler turns the mitre holds the round)
+            zone = line.buffer(reach, cap_style="round", join_style="mitre")
+            if _turns_back(line):
+                zone = shapely.union(zone, line.buffer(reach, cap_style="round", join_style="round"))
         else:  # no path given: the release runs along the whole parent
             zone = box(-1e9, -1e9, 1e9, 1e9)
         for fusion in self._sides.get((op.parent, op.side), ()):
@@ -485,3 +485,21 @@ def _side_samples(line: LineString, side: str, d: float, stations: int = 5) -> l
         m = line.interpolate(s)
         out.append(Point(m.x - sign * d * ty / norm, m.y + sign * d * tx / norm))
     return out
+
+
+SHARP = 0.0
+"""Cosine of the sharpest turn (90 degrees) at which a mitred zone still holds the round one."""
+
+
+def _turns_back(line: LineString) -> bool:
+    """Whether ``line`` turns by more than a right angle at a vertex (its closing one too)."""
+    c = shapely.get_coordinates(line)
+    d = np.diff(c, axis=0)
+    if line.is_ring:
+        d = np.vstack([d, d[:1]])
+    d = d[np.hypot(d[:, 0], d[:, 1]) > 0]
+    if len(d) < 2:
+        return False
+    dots = (d[:-1] * d[1:]).sum(axis=1)
+    norms = np.hypot(d[:-1, 0], d[:-1, 1]) * np.hypot(d[1:, 0], d[1:, 1])
+    return bool((dots < SHARP * norms - 1e-12).any())
