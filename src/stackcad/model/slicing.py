@@ -68,6 +68,9 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
         raise PartError(f"part '{name}' is empty: it has no faces; check the booleans that made it")
     for face in faces:
         kind, nz = _orientation(face)
+        if kind == "vertical":  # most faces: their centre (a surface integral) is not needed
+            side_faces.append(face)
+            continue
         c = face.center()
         if kind == "horizontal":
             b = _boundary_index(c.Z, boundaries, snap)
@@ -83,8 +86,6 @@ def slice_part(name: str, shape, boundaries: list[float], tolerance: float, snap
                     f"outside the stack (0 .. {boundaries[-1]:.3f} mm): move it into the stack"
                 )
             levels.setdefault(b, []).append((1 if nz < 0 else -1, face_polygon(face, tolerance)))
-        elif kind == "vertical":
-            side_faces.append(face)
         else:
             sheet = _sheet_at(c.Z, boundaries)
             where = f"sheet {sheet}" if sheet is not None else f"z = {c.Z:.2f} mm"
@@ -201,17 +202,28 @@ def _side_edges(name, faces, boundaries, tolerance, snap) -> dict[int, list[Exac
     """Exact outline edges per sheet: the bottom edge of each vertical face, for each sheet it spans."""
     out: dict[int, list[ExactEdge]] = {}
     for face in faces:
-        bb = face.bounding_box()
-        lo = _boundary_index(bb.min.Z, boundaries, snap)
-        hi = _boundary_index(bb.max.Z, boundaries, snap)
+        z0, z1 = _z_range(face)
+        lo = _boundary_index(z0, boundaries, snap)
+        hi = _boundary_index(z1, boundaries, snap)
         if lo is None or hi is None:
             continue
-        bottom = [e for e in face.edges() if abs(e.bounding_box().max.Z - bb.min.Z) <= snap]
+        bottom = [e for e in face.edges() if abs(_z_range(e)[1] - z0) <= snap]
         for e in bottom:
             exact = _exact_edge(name, e, tolerance)
             for sheet in range(lo, hi):
                 out.setdefault(sheet, []).append(exact)
     return out
+
+
+def _z_range(shape) -> tuple[float, float]:
+    """The lowest and highest z of a face or edge: its exact box, as build123d's
+    ``bounding_box()`` makes it, without the vectors of a whole BoundBox (a fifth of slicing)."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    BRepBndLib.AddOptimal_s(shape.wrapped, box, False, False)  # no mesh: as bounding_box() clears it
+    return box.CornerMin().Z(), box.CornerMax().Z()
 
 
 def _exact_edge(name: str, edge, tolerance: float) -> ExactEdge:
