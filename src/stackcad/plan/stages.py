@@ -160,7 +160,7 @@ def _judged(maps, ops: list[Op], stages: list[Stage], process: Process, whole_fi
     judged whole first, and the candidates are tried only if it passes; ``searching``: ``plan``
     looks for more breaks, and from a failed plan reads only its trapped surplus (then, where
     the machine refuses an op, the plan fails whatever else the judge finds, and nothing else
-    is judged: a fifth to a third of that simulation, its severs and trims)."""
+    is judged: a quarter to a half of that simulation, its severs and trims)."""
     idle = _idle_releases(maps, ops, stages, process)
 
     def without(group: list[Op]):

@@ -495,7 +495,7 @@ def _turns_back(line: LineString) -> bool:
     """Whether ``line`` turns by more than a right angle at a vertex (its closing one too)."""
     c = shapely.get_coordinates(line)
     d = np.diff(c, axis=0)
-    if line.is_ring:
+    if line.is_closed:  # buffered with a join there too
         d = np.vstack([d, d[:1]])
     d = d[np.hypot(d[:, 0], d[:, 1]) > 0]
     if len(d) < 2:
