@@ -314,3 +314,30 @@ def test_a_plan_with_an_unproven_heal_that_the_machine_refuses_is_judged_for_tra
     in_full = plan(maps, process, requests=requests)
     assert [op.to_dict() for op in found[0]] == [op.to_dict() for op in in_full[0]]
     assert [s.to_dict() for s in found[1]] == [s.to_dict() for s in in_full[1]] and len(found[1]) == 2
+
+
+def test_a_strip_inside_its_one_slivered_part_leaves_nothing_beyond_it_without_an_overlay(monkeypatch):
+    """An old sheet's strips less the parts grown by the half kerf: a strip inside one part is
+    settled by the prepared part, with no overlay; the rest are overlaid as before, and every
+    strip's remainder has the area of the plain difference."""
+    from shapely.geometry import box
+
+    from stackcad.model.sheetmap import Region, SheetMap
+    from stackcad.plan.arrangement import Arrangement
+    from stackcad.process.ops import Stage
+
+    part, other = box(10, 10, 20, 20), box(20.5, 10, 25, 20)
+    frame = box(0, 0, 30, 30).difference(part).difference(other)
+    old = SheetMap(0, 0.0, 3.0, 30.0, 30.0, [Region("part", part), Region("other", other), Region(None, frame)])
+    new = SheetMap(1, 3.0, 3.0, 30.0, 30.0, [Region(None, box(0, 0, 30, 30))])
+    arr = Arrangement([old, new], Process(), Stage(1, [0, 1]), first_new=1)
+    strips = np.array([box(12, 12, 13, 18), box(19.5, 12, 20.05, 18), box(19.5, 12, 21, 18), box(26, 1, 27, 2)], dtype=object)
+    overlaid = []
+    real = shapely.difference
+    monkeypatch.setattr(shapely, "difference", lambda a, b: overlaid.append(len(np.atleast_1d(a))) or real(a, b))
+    beyond = arr._beyond_sliver(0, strips)
+    monkeypatch.undo()
+    grown = shapely.union_all([part, other]).buffer(Process().kerf / 2)
+    assert [g.area for g in beyond] == pytest.approx([s.difference(grown).area for s in strips], abs=1e-9)
+    assert beyond[0].is_empty and beyond[1].is_empty  # inside the part grown by 0.1 mm
+    assert overlaid == [0, 1]  # one strip meets one part and leaves it; the third meets two (the loop's)

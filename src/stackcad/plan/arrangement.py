@@ -357,13 +357,15 @@ class Arrangement:
         if sheet not in self._slivers:
             parts = shapely.union_all(self._bodies(sheet)) if self._bodies(sheet) else Polygon()
             pieces = shapely.get_parts(parts.buffer(self.process.kerf / 2))
+            shapely.prepare(pieces)  # most strips lie inside one: asked in O(log n) each
             self._slivers[sheet] = (pieces, STRtree(pieces))
         return self._slivers[sheet]
 
     def _beyond_sliver(self, sheet: int, strips: np.ndarray) -> np.ndarray:
         """``strips`` less the slivered parts of an old sheet, each against only the parts it
         meets (against all of them at once, GEOS overlays every strip with the whole sheet:
-        0.4 s for a campus of 100 buildings)."""
+        0.4 s for a campus of 100 buildings); a strip inside its one part leaves nothing, with
+        no overlay (most do: 0.22 -> 0.07 s of campus100's compile)."""
         parts, tree = self._sliver_parts(sheet)
         out = strips.copy()
         si, pi = tree.query(strips, predicate="intersects")
@@ -372,7 +374,10 @@ class Arrangement:
             si, pi = si[order], pi[order]
             strip, first, count = np.unique(si, return_index=True, return_counts=True)
             one = count == 1  # most strips meet one part: one overlay each, all at once
-            out[strip[one]] = shapely.difference(strips[strip[one]], parts[pi[first[one]]])
+            alone, part = strip[one], pi[first[one]]
+            inside = shapely.contains(parts[part], strips[alone])  # prepared: O(log n) each
+            out[alone[inside]] = np.array([Polygon()] * int(inside.sum()), dtype=object)
+            out[alone[~inside]] = shapely.difference(strips[alone[~inside]], parts[part[~inside]])
             for k, at, n in zip(strip[~one], first[~one], count[~one]):
                 out[k] = shapely.difference(strips[k], shapely.union_all(parts[pi[at : at + n]]))
         return out
