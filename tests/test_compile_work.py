@@ -135,6 +135,38 @@ def test_a_new_sheet_s_labels_near_a_strip_are_worked_out_once_per_design(monkey
     assert overlays
 
 
+@pytest.mark.parametrize("first_new", [0, 1])
+def test_a_weld_s_shifted_reach_is_worked_out_on_its_left_below_its_lowest_sheet_alone(monkeypatch, first_new):
+    """``shifted_left`` is read only for a weld's left side, in the sheet under the lowest
+    it severs (``StagePlanner.fusion_sets``): it holds the sheets below that one, each
+    what the full reach (both sides, every sheet) finds there, and no right strip is made."""
+    from stackcad.process.ops import Stage
+
+    maps, process = slider().sheet_maps(), Process()
+    arr = arrangement.Arrangement(maps, process, Stage(first_new, [0, 1, 2]), first_new)
+    made = []  # (lines, right) of each side_strips call
+    real = arrangement.side_strips
+    monkeypatch.setattr(arrangement, "side_strips", lambda lines, *a, **kw: made.append(
+        (len(lines), kw.get("right", True))) or real(lines, *a, **kw))
+    segments = arr.segments([])
+    calls = list(made)  # not the full reach's below
+    shifted = [s for s in segments if s.shifted_left]
+    assert shifted
+    half = process.kerf / 2
+    full = arrangement.Arrangement(maps, process, Stage(first_new, [0, 1, 2]), first_new)
+    junctions = arrangement.junctions_of(segments)
+    for s in segments:
+        k = min(i for i in s.required if i >= first_new)
+        if not s.shifted_left:
+            continue
+        assert k >= 1 and len(s.shifted_left) == k
+        (left,), _ = full.near([s.line], [half], junctions)
+        assert s.shifted_left == left[:k]
+    # the unshifted reach, then one left-only call per lowest sheet
+    assert calls[0][1] and [right for _, right in calls[1:]] == [False] * len({len(s.shifted_left) for s in shifted})
+    assert sum(n for n, _ in calls[1:]) == len(shifted)
+
+
 @pytest.mark.parametrize("vertices", [5, 40, 300, 1200])
 def test_distances_agree_with_geos(vertices):
     rng = np.random.default_rng(vertices)

@@ -2,21 +2,26 @@
 
 from __future__ import annotations
 
+import functools
 import sys
 from importlib import metadata
 
 
-def provenance(model_hash: str | None = None, command: str | None = None) -> dict:
-    def version(pkg: str) -> str | None:
-        try:
-            return metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            return None
+@functools.cache
+def _version(pkg: str) -> str | None:
+    """An installed package's version, read once a process: ``metadata.version`` walks
+    every path entry (2-3 ms a package, a few per cent of a small model's compile)."""
+    try:
+        return metadata.version(pkg)
+    except metadata.PackageNotFoundError:
+        return None
 
+
+def provenance(model_hash: str | None = None, command: str | None = None) -> dict:
     out = {
-        "stackcad": version("stackcad"),
-        "build123d": version("build123d"),
-        "shapely": version("shapely"),
+        "stackcad": _version("stackcad"),
+        "build123d": _version("build123d"),
+        "shapely": _version("shapely"),
         "python": ".".join(map(str, sys.version_info[:3])),
     }
     if model_hash:

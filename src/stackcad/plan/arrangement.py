@@ -3,6 +3,7 @@ labels on each side in every sheet."""
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import functools
 import math
@@ -53,7 +54,7 @@ class Segment:
     strength: bool = False  # that spiral adds to the outline welds for a strength asked
     near_left: tuple = ()  # per sheet: every label within a fusion's reach on the left
     near_right: tuple = ()
-    shifted_left: tuple = ()  # near_left, reaching half a kerf across the line (see fusion_sets)
+    shifted_left: tuple = ()  # near_left reaching half a kerf across the line, below its k (see fusion_sets)
     # decisions
     kind: str = "cut"
     k: int = 0
@@ -69,8 +70,10 @@ class Segment:
         return self.near_left if name == "left" else self.near_right
 
 
-def side_strips(lines: list[LineString], width: float, shifts=None, junctions: set = frozenset(), reach: float = 0.0):
-    """The bands a fusion on each side of each line can touch.
+def side_strips(lines: list[LineString], width: float, shifts=None, junctions: set = frozenset(), reach: float = 0.0,
+                right: bool = True):
+    """The bands a fusion on each side of each line can touch (``right`` False: the left
+    ones alone, the right None).
 
     Left: from ``shift`` right of the line to ``width`` left of it; right: from the line to
     ``width + shift`` right of it. ``shift`` is how far the laid path moves right of the
@@ -81,7 +84,7 @@ def side_strips(lines: list[LineString], width: float, shifts=None, junctions: s
     """
     n = len(lines)
     shifts = np.zeros(n) if shifts is None else np.asarray(shifts, dtype=float)
-    left, right = np.empty(n, dtype=object), np.empty(n, dtype=object)
+    lefts, rights = np.empty(n, dtype=object), np.empty(n, dtype=object)
     ring = np.array([is_ring(line) for line in lines], dtype=bool)
     for i in np.flatnonzero(ring):
         line, shift = lines[i], shifts[i]
@@ -89,9 +92,11 @@ def side_strips(lines: list[LineString], width: float, shifts=None, junctions: s
         inside = lambda d: poly.difference(poly.buffer(-d)) if d > 0 else Polygon()  # noqa: E731
         outside = lambda d: poly.buffer(d).difference(poly) if d > 0 else Polygon()  # noqa: E731
         if shapely.is_ccw(line):  # left is inside
-            left[i], right[i] = shapely.union(inside(width), outside(shift)), outside(width + shift)
+            lefts[i] = shapely.union(inside(width), outside(shift))
+            rights[i] = outside(width + shift) if right else None
         else:
-            left[i], right[i] = shapely.union(outside(width), inside(shift)), inside(width + shift)
+            lefts[i] = shapely.union(outside(width), inside(shift))
+            rights[i] = inside(width + shift) if right else None
     # open lines, all at once (the same GEOS calls one by one cost mostly Python)
     idx = np.flatnonzero(~ring)
     if len(idx):
@@ -105,7 +110,7 @@ def side_strips(lines: list[LineString], width: float, shifts=None, junctions: s
             return out
 
         lb = shapely.union(side(np.full(len(idx), width)), side(-shift))
-        rb = side(-(width + shift))
+        rb = side(-(width + shift)) if right else np.full(len(idx), None, dtype=object)
         caps = np.array([None] * len(idx), dtype=object)
         firsts = shapely.get_coordinates(shapely.get_point(opened, 0)).tolist()
         lasts = shapely.get_coordinates(shapely.get_point(opened, -1)).tolist()
@@ -114,9 +119,11 @@ def side_strips(lines: list[LineString], width: float, shifts=None, junctions: s
             if ends:
                 caps[k] = shapely.union_all(ends)
         has = np.array([c is not None for c in caps], dtype=bool)
-        lb[has], rb[has] = shapely.union(lb[has], caps[has]), shapely.union(rb[has], caps[has])
-        left[idx], right[idx] = lb, rb
-    return left, right
+        lb[has] = shapely.union(lb[has], caps[has])
+        if right:
+            rb[has] = shapely.union(rb[has], caps[has])
+        lefts[idx], rights[idx] = lb, rb
+    return lefts, rights
 
 
 def samples_of(lines: list[LineString]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -158,7 +165,7 @@ def oriented(s: Segment) -> Segment:
     a, b = s.left[k], s.right[k]
     flip = (a is None and b is not None) or (a is not None and b is not None and a is not VOID and b is not VOID and str(b) < str(a))
     if flip:
-        return Segment(LineString(list(s.line.coords)[::-1]), s.right, s.left, s.weld_at, s.spiral, s.strength)
+        return Segment(shapely.reverse(s.line), s.right, s.left, s.weld_at, s.spiral, s.strength)
     return s
 
 
@@ -271,24 +278,33 @@ class Arrangement:
             lines = [s.line for s in segments]
             for seg, left, right in zip(segments, *self.near(lines, None, junctions)):
                 seg.near_left, seg.near_right = left, right
-            moved = [i for i, s in enumerate(segments) if self._offset_expected(s)]
-            if moved:
-                shifted, _ = self.near([lines[i] for i in moved], [half] * len(moved), junctions)
-                for i, left in zip(moved, shifted):
+            # a weld reads its left side shifted, in the sheet under its lowest (``StagePlanner.
+            # fusion_sets``): worked out for the sheets below the lowest it severs alone
+            moved: dict[int, list[int]] = {}
+            for i, s in enumerate(segments):
+                if (k := self._offset_expected(s)) >= 1:
+                    moved.setdefault(k, []).append(i)
+            for k, at in moved.items():
+                shifted, _ = self.near([lines[i] for i in at], [half] * len(at), junctions, right=False, below=k)
+                for i, left in zip(at, shifted):
                     segments[i].shifted_left = left
 
-    def _offset_expected(self, s: Segment) -> bool:
-        """Will the laid path move right of this segment (body left, surplus right at its depth)?"""
+    def _offset_expected(self, s: Segment) -> int:
+        """The lowest new sheet this segment severs where the laid path moves right of it
+        there (body left, surplus right at that depth); 0 where it does not."""
         req = [i for i in s.required if i >= self.first_new]
         if not req:
-            return False
+            return 0
         k = min(req)
-        return s.right[k] is None and s.left[k] is not None and s.left[k] is not VOID
+        return k if s.right[k] is None and s.left[k] is not None and s.left[k] is not VOID else 0
 
-    def near(self, lines: list[LineString], shifts=None, junctions: set = frozenset()) -> tuple[list[tuple], list[tuple]]:
-        """Per line, left and right: a tuple (one per sheet) of the labels within a fusion's reach.
-        Worked out once per line, shift and junction ends: a stage's arrangement is noded
-        again with its interior welds and spirals, and most segments stay as they were."""
+    def near(self, lines: list[LineString], shifts=None, junctions: set = frozenset(), right: bool = True,
+             below: int | None = None):
+        """Per line, left and right: a tuple (one per sheet) of the labels within a fusion's reach;
+        ``right`` False: the left alone (the right None); ``below``: the sheets under it alone
+        (the tuples that long). Worked out once per line, shift and junction ends: a stage's
+        arrangement is noded again with its interior welds and spirals, and most segments
+        stay as they were."""
         shifts = [0.0] * len(lines) if shifts is None else [float(d) for d in shifts]
         arr = np.asarray(lines, dtype=object)
         firsts = shapely.get_coordinates(shapely.get_point(arr, 0)).tolist()
@@ -297,32 +313,37 @@ class Arrangement:
             (wkb, d, node_key(a) in junctions, node_key(b) in junctions)
             for wkb, d, a, b in zip(shapely.to_wkb(arr).tolist(), shifts, firsts, lasts)
         ]
-        todo = list(dict.fromkeys(k for k in keys if k not in self._near_memo))
+        memo, asked = self._near_memo, (right, below)
+        todo = list(dict.fromkeys(k for k in keys if (k, asked) not in memo))
         if todo:
             at = {k: i for i, k in enumerate(keys)}
-            found = self._near([lines[at[k]] for k in todo], todo, junctions)
-            self._near_memo.update(zip(todo, zip(*found)))
-        return [self._near_memo[k][0] for k in keys], [self._near_memo[k][1] for k in keys]
+            sheets = self.sheets[:below] if below is not None else self.sheets
+            found = self._near([lines[at[k]] for k in todo], todo, junctions, (0, 1) if right else (0,), sheets)
+            memo.update(((k, asked), v) for k, v in zip(todo, zip(*found)))
+        return [memo[k, asked][0] for k in keys], [memo[k, asked][1] for k in keys]
 
-    def _near(self, lines: list[LineString], keys: list[tuple], junctions) -> tuple[list[tuple], list[tuple]]:
-        """``near`` for ``lines`` not worked out yet, ``keys`` theirs (see ``near``)."""
+    def _near(self, lines: list[LineString], keys: list[tuple], junctions, sides, sheets) -> tuple[list, list]:
+        """``near`` for ``lines`` not worked out yet, ``keys`` theirs (see ``near``), on ``sides``
+        (0 left, 1 right; a side not asked for is None) in ``sheets`` (the lowest)."""
         half = self.process.kerf / 2
         # a new sheet's labels near a strip depend on the strip and the sheet alone: kept on
         # the map, so the stages and plans after the first (a draft's one stage, then the
         # stages of a break) read them wherever a segment lies as it lay there
-        kept = {sheet: self.maps[sheet].derived.setdefault(("near", half), {}) for sheet in self.sheets
+        kept = {sheet: self.maps[sheet].derived.setdefault(("near", half), {}) for sheet in sheets
                 if sheet >= self.first_new}
-        old = any(sheet < self.first_new for sheet in self.sheets)
-        need = [i for i, k in enumerate(keys) if old or any((k, s) not in kept[sh] for sh in kept for s in (0, 1))]
+        old = any(sheet < self.first_new for sheet in sheets)
+        need = [i for i, k in enumerate(keys) if old or any((k, s) not in kept[sh] for sh in kept for s in sides)]
         strips = [np.full(len(lines), None, dtype=object) for _ in (0, 1)]
         if need:
-            made = side_strips([lines[i] for i in need], NEAR, [keys[i][1] for i in need], junctions, reach=NEAR + half)
+            made = side_strips([lines[i] for i in need], NEAR, [keys[i][1] for i in need], junctions,
+                               reach=NEAR + half, right=1 in sides)
             for side, geoms in zip(strips, made):
                 side[need] = geoms
-        sides = []
-        for s, geoms in enumerate(strips):
-            found = [[set() for _ in self.sheets] for _ in lines]
-            for sheet in self.sheets:
+        out = [[None] * len(lines), [None] * len(lines)]
+        for s in sides:
+            geoms = strips[s]
+            found = [[set() for _ in sheets] for _ in lines]
+            for sheet in sheets:
                 regions = self.maps[sheet].regions
                 if sheet in kept:
                     seen = kept[sheet]
@@ -348,8 +369,8 @@ class Arrangement:
                 for i, j in _touching(self.maps[sheet].region_index.overlap_areas(self._beyond_sliver(sheet, geoms))):
                     if regions[j].label is None:
                         found[i][sheet].add(None)
-            sides.append([self._as_present(f, g) for f, g in zip(found, geoms)])
-        return sides[0], sides[1]
+            out[s] = [self._as_present(f, g) for f, g in zip(found, geoms)]
+        return out[0], out[1]
 
     def _sliver_parts(self, sheet: int) -> tuple[np.ndarray, STRtree]:
         """The parts of an old sheet with the half kerf of surplus each kept (see ``near``),
@@ -428,8 +449,9 @@ def segments_of(path: LineString, segments: list[Segment], trees: dict, key) -> 
 
 def junctions_of(segments: list[Segment]) -> set[tuple[float, float]]:
     """Arrangement vertices where three or more segment ends meet, or open ends: junctions."""
-    count: dict[tuple[float, float], int] = {}
-    for s in segments:
-        for c in (s.line.coords[0], s.line.coords[-1]):
-            count[node_key(c)] = count.get(node_key(c), 0) + 1
+    if not segments:
+        return set()
+    lines = np.array([s.line for s in segments], dtype=object)
+    ends = shapely.get_coordinates(shapely.get_point(lines, [[0], [-1]])).tolist()  # all at once
+    count = collections.Counter(node_key(c) for c in ends)
     return {k for k, v in count.items() if v != 2}
