@@ -136,10 +136,12 @@ def test_a_new_sheet_s_labels_near_a_strip_are_worked_out_once_per_design(monkey
 
 
 @pytest.mark.parametrize("first_new", [0, 1])
-def test_a_weld_s_shifted_reach_is_worked_out_on_its_left_below_its_lowest_sheet_alone(monkeypatch, first_new):
-    """``shifted_left`` is read only for a weld's left side, in the sheet under the lowest
-    it severs (``StagePlanner.fusion_sets``): it holds the sheets below that one, each
-    what the full reach (both sides, every sheet) finds there, and no right strip is made."""
+def test_a_segment_s_reach_is_worked_out_in_the_sheets_the_planner_reads_alone(monkeypatch, first_new):
+    """The planner reads a segment's reach from the sheet under the lowest it can sever
+    (``StagePlanner.fused``), and a weld's left side shifted by the kerf compensation only
+    in the sheet under it (``fusion_sets``): each is worked out there alone (None in the
+    other sheets), as the full reach (both sides, every sheet) finds it, and no right strip
+    is made for the shifted side."""
     from stackcad.process.ops import Stage
 
     maps, process = slider().sheet_maps(), Process()
@@ -150,21 +152,27 @@ def test_a_weld_s_shifted_reach_is_worked_out_on_its_left_below_its_lowest_sheet
         (len(lines), kw.get("right", True))) or real(lines, *a, **kw))
     segments = arr.segments([])
     calls = list(made)  # not the full reach's below
-    shifted = [s for s in segments if s.shifted_left]
-    assert shifted
     half = process.kerf / 2
     full = arrangement.Arrangement(maps, process, Stage(first_new, [0, 1, 2]), first_new)
     junctions = arrangement.junctions_of(segments)
+    lows, shifted = set(), 0
     for s in segments:
-        k = min(i for i in s.required if i >= first_new)
-        if not s.shifted_left:
-            continue
-        assert k >= 1 and len(s.shifted_left) == k
-        (left,), _ = full.near([s.line], [half], junctions)
-        assert s.shifted_left == left[:k]
-    # the unshifted reach, then one left-only call per lowest sheet
-    assert calls[0][1] and [right for _, right in calls[1:]] == [False] * len({len(s.shifted_left) for s in shifted})
-    assert sum(n for n, _ in calls[1:]) == len(shifted)
+        req = [i for i in s.required if i >= first_new]
+        low = max(min(req + [s.weld_at if s.weld_at is not None else 2]), 1) - 1
+        lows.add(low)
+        (left,), (right,) = full.near([s.line], None, junctions)
+        assert s.near_left == tuple(None if i < low else left[i] for i in range(3))
+        assert s.near_right == tuple(None if i < low else right[i] for i in range(3))
+        if s.shifted_left:
+            shifted += 1
+            k = min(req)
+            (moved,), _ = full.near([s.line], [half], junctions)
+            assert k > low and s.shifted_left == tuple(moved[i] if low <= i < k else None for i in range(3))
+    assert shifted and 0 < sum(s.near_left.count(None) for s in segments)
+    # one plain call per lowest sheet read, then the shifted side's, left alone
+    plain = [n for n, right in calls if right]
+    assert len(plain) == len(lows) and sum(plain) == len(segments)
+    assert sum(n for n, right in calls if not right) == shifted
 
 
 @pytest.mark.parametrize("vertices", [5, 40, 300, 1200])

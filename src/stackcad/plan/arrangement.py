@@ -54,7 +54,7 @@ class Segment:
     strength: bool = False  # that spiral adds to the outline welds for a strength asked
     near_left: tuple = ()  # per sheet: every label within a fusion's reach on the left
     near_right: tuple = ()
-    shifted_left: tuple = ()  # near_left reaching half a kerf across the line, below its k (see fusion_sets)
+    shifted_left: tuple = ()  # near_left reaching half a kerf across the line, under its k (see fusion_sets)
     # decisions
     kind: str = "cut"
     k: int = 0
@@ -266,43 +266,54 @@ class Arrangement:
         return segments
 
     def _reach(self, segments: list[Segment]) -> None:
-        """Every label a fusion on each side of each segment can reach, per sheet.
+        """Every label a fusion on each side of each segment can reach, per sheet, from the
+        sheet under the lowest it can sever (``_read_from``: the planner reads none below;
+        None there).
 
         One sample in the middle would miss a region that only comes near the segment
         (a circle tangent to it, a corner at its end), and a weld fuses whatever its melt
         strip touches.
         """
-        if segments:
-            junctions = junctions_of(segments)
-            half = self.process.kerf / 2
-            lines = [s.line for s in segments]
-            for seg, left, right in zip(segments, *self.near(lines, None, junctions)):
-                seg.near_left, seg.near_right = left, right
-            # a weld reads its left side shifted, in the sheet under its lowest (``StagePlanner.
-            # fusion_sets``): worked out for the sheets below the lowest it severs alone
-            moved: dict[int, list[int]] = {}
-            for i, s in enumerate(segments):
-                if (k := self._offset_expected(s)) >= 1:
-                    moved.setdefault(k, []).append(i)
-            for k, at in moved.items():
-                shifted, _ = self.near([lines[i] for i in at], [half] * len(at), junctions, right=False, below=k)
-                for i, left in zip(at, shifted):
-                    segments[i].shifted_left = left
+        if not segments:
+            return
+        junctions = junctions_of(segments)
+        half = self.process.kerf / 2
+        plain: dict[int, list[int]] = {}  # segments by the sheet their reach is read from
+        moved: dict[tuple[int, int], list[int]] = {}
+        for i, s in enumerate(segments):
+            low, k = self._read_from(s)
+            plain.setdefault(low, []).append(i)
+            if k > low:
+                moved.setdefault((low, k), []).append(i)
+        for low, at in plain.items():
+            sheets = range(low, self.top + 1)
+            for i, left, right in zip(at, *self.near([segments[i].line for i in at], None, junctions, sheets=sheets)):
+                segments[i].near_left, segments[i].near_right = left, right
+        for (low, k), at in moved.items():
+            lines = [segments[i].line for i in at]
+            shifted, _ = self.near(lines, [half] * len(at), junctions, right=False, sheets=range(low, k))
+            for i, left in zip(at, shifted):
+                segments[i].shifted_left = left
 
-    def _offset_expected(self, s: Segment) -> int:
-        """The lowest new sheet this segment severs where the laid path moves right of it
-        there (body left, surplus right at that depth); 0 where it does not."""
+    def _read_from(self, s: Segment) -> tuple[int, int]:
+        """(the lowest sheet the planner reads this segment's reach in, the sheet up to which
+        it reads its left side shifted). A segment severs from its lowest new boundary or
+        from its weld line's, whichever is lower (``StagePlanner.decide``), and a weld fuses
+        the sheet under it too (``fused``); its laid path moves right of it (kerf compensation:
+        ``fusion_sets`` reads that in the sheet under it) where, at its lowest new boundary
+        ``k``, a body is on its left and surplus on its right: then the second is ``k``, else
+        0."""
         req = [i for i in s.required if i >= self.first_new]
-        if not req:
-            return 0
-        k = min(req)
-        return k if s.right[k] is None and s.left[k] is not None and s.left[k] is not VOID else 0
+        k = min(req) if req else self.top
+        low = max(min(k, s.weld_at) if s.weld_at is not None else k, 1) - 1
+        moved = bool(req) and s.right[k] is None and s.left[k] is not None and s.left[k] is not VOID
+        return low, k if moved else 0
 
     def near(self, lines: list[LineString], shifts=None, junctions: set = frozenset(), right: bool = True,
-             below: int | None = None):
+             sheets: range | None = None):
         """Per line, left and right: a tuple (one per sheet) of the labels within a fusion's reach;
-        ``right`` False: the left alone (the right None); ``below``: the sheets under it alone
-        (the tuples that long). Worked out once per line, shift and junction ends: a stage's
+        ``right`` False: the left alone (the right None); ``sheets``: those alone (None in
+        the others; default all). Worked out once per line, shift and junction ends: a stage's
         arrangement is noded again with its interior welds and spirals, and most segments
         stay as they were."""
         shifts = [0.0] * len(lines) if shifts is None else [float(d) for d in shifts]
@@ -313,18 +324,18 @@ class Arrangement:
             (wkb, d, node_key(a) in junctions, node_key(b) in junctions)
             for wkb, d, a, b in zip(shapely.to_wkb(arr).tolist(), shifts, firsts, lasts)
         ]
-        memo, asked = self._near_memo, (right, below)
+        sheets = range(self.top + 1) if sheets is None else sheets
+        memo, asked = self._near_memo, (right, sheets.start, sheets.stop)
         todo = list(dict.fromkeys(k for k in keys if (k, asked) not in memo))
         if todo:
             at = {k: i for i, k in enumerate(keys)}
-            sheets = self.sheets[:below] if below is not None else self.sheets
             found = self._near([lines[at[k]] for k in todo], todo, junctions, (0, 1) if right else (0,), sheets)
             memo.update(((k, asked), v) for k, v in zip(todo, zip(*found)))
         return [memo[k, asked][0] for k in keys], [memo[k, asked][1] for k in keys]
 
     def _near(self, lines: list[LineString], keys: list[tuple], junctions, sides, sheets) -> tuple[list, list]:
         """``near`` for ``lines`` not worked out yet, ``keys`` theirs (see ``near``), on ``sides``
-        (0 left, 1 right; a side not asked for is None) in ``sheets`` (the lowest)."""
+        (0 left, 1 right; a side not asked for is None) in ``sheets`` (None in the others)."""
         half = self.process.kerf / 2
         # a new sheet's labels near a strip depend on the strip and the sheet alone: kept on
         # the map, so the stages and plans after the first (a draft's one stage, then the
@@ -342,7 +353,7 @@ class Arrangement:
         out = [[None] * len(lines), [None] * len(lines)]
         for s in sides:
             geoms = strips[s]
-            found = [[set() for _ in sheets] for _ in lines]
+            found = [[set() if sheet in sheets else None for sheet in self.sheets] for _ in lines]
             for sheet in sheets:
                 regions = self.maps[sheet].regions
                 if sheet in kept:
@@ -404,10 +415,14 @@ class Arrangement:
         return out
 
     def _as_present(self, sets: list[set], strip) -> tuple:
-        """Label sets per sheet, with surplus of old sheets that was taken out read as void."""
+        """Label sets per sheet, with surplus of old sheets that was taken out read as void
+        (None where not worked out stays None)."""
         p = None  # made only where an old sheet asks (most stages have none)
         res = []
         for sheet, labs in enumerate(sets):
+            if labs is None:
+                res.append(None)
+                continue
             if sheet < self.first_new and labs <= {None} and not strip.is_empty:
                 p = p or strip.representative_point()
                 labs = {self.label(sheet, p)}
