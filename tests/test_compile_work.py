@@ -151,6 +151,7 @@ def test_a_segment_s_reach_is_worked_out_in_the_sheets_the_planner_reads_alone(m
     monkeypatch.setattr(arrangement, "side_strips", lambda lines, *a, **kw: made.append(
         (len(lines), kw.get("right", True))) or real(lines, *a, **kw))
     segments = arr.segments([])
+    assert not shapely.get_precision([s.line for s in segments]).any()  # on the grid, but floating: no snap-rounding
     calls = list(made)  # not the full reach's below
     half = process.kerf / 2
     full = arrangement.Arrangement(maps, process, Stage(first_new, [0, 1, 2]), first_new)

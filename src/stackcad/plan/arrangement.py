@@ -248,7 +248,10 @@ class Arrangement:
         if not lines:
             return []
         noded = shapely.set_precision(unary_union([shapely.set_precision(ln, GRID) for ln in lines]), GRID)
-        pieces = [g for g in getattr(noded, "geoms", [noded]) if g.length > 1e-9]
+        # the pieces' coordinates stay on the grid, their precision model floats: GEOS keeps a
+        # fixed-precision geometry's buffers and overlays on its grid, at a cost (tiles6's strip
+        # overlays took 4x as long where the segments kept it)
+        pieces = [g for g in shapely.set_precision(list(getattr(noded, "geoms", [noded])), 0) if g.length > 1e-9]
         weld_tree = STRtree([w[0] for w in weld_lines]) if weld_lines else None
         segments = []
         mids, lps, rps = samples_of(pieces)
