@@ -165,7 +165,7 @@ def oriented(s: Segment) -> Segment:
     a, b = s.left[k], s.right[k]
     flip = (a is None and b is not None) or (a is not None and b is not None and a is not VOID and b is not VOID and str(b) < str(a))
     if flip:
-        return Segment(LineString(list(s.line.coords)[::-1]), s.right, s.left, s.weld_at, s.spiral, s.strength)
+        return Segment(LineString(shapely.get_coordinates(s.line)[::-1]), s.right, s.left, s.weld_at, s.spiral, s.strength)
     return s
 
 

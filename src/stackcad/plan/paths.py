@@ -28,16 +28,21 @@ def merge_paths(lines: list[LineString], nodes: set) -> list[LineString]:
     merged = shapely.line_merge(shapely.multilinestrings(lines), directed=True)  # shapely.ops.linemerge, 9x faster
     out = []
     for line in getattr(merged, "geoms", [merged]):
-        coords = list(line.coords)
-        cuts = [i for i, c in enumerate(coords[1:-1], 1) if (round(c[0], 6), round(c[1], 6)) in nodes]
+        coords = shapely.get_coordinates(line)  # arrays: LineString copies a list point by point
+        cuts = _junctions_inside(coords, nodes)
         if is_ring(line) and cuts:
-            coords = coords[cuts[0] :] + coords[1 : cuts[0] + 1]  # start the ring at a junction
-            cuts = [i for i, c in enumerate(coords[1:-1], 1) if (round(c[0], 6), round(c[1], 6)) in nodes]
+            coords = np.vstack([coords[cuts[0] :], coords[1 : cuts[0] + 1]])  # start the ring at a junction
+            cuts = _junctions_inside(coords, nodes)
         start = 0
         for i in cuts + [len(coords) - 1]:
             out.append(LineString(coords[start : i + 1]))
             start = i
     return out
+
+
+def _junctions_inside(coords: np.ndarray, nodes: set) -> list[int]:
+    """Indices of the inner vertices of a path (an (n, 2) array) that are junctions."""
+    return [i for i, c in enumerate(coords[1:-1].tolist(), 1) if node_key(c) in nodes]
 
 
 def node_key(c) -> tuple[float, float]:
@@ -63,10 +68,8 @@ def offset_path(path: LineString, d: float, nodes: set) -> LineString:
         grown = polygons(poly.buffer(-d if ccw else d, join_style="round", quad_segs=4))
         if not grown or grown[0].area < 0.5 * poly.area:
             return path  # a hole narrower than the kerf: cut on the line, the kerf clears it
-        ring = grown[0].exterior
-        line = LineString(ring.coords)
-        if shapely.is_ccw(line) != ccw:  # keep the direction of travel, so sides keep their meaning
-            line = LineString(list(line.coords)[::-1])
+        ring = shapely.get_coordinates(grown[0].exterior)
+        line = LineString(ring if shapely.is_ccw(grown[0].exterior) == ccw else ring[::-1])  # the direction of travel kept, so sides keep their meaning
         return rotate_to(line, path.coords[0])
     moved = path.offset_curve(d, join_style="round", quad_segs=4)
     parts = list(getattr(moved, "geoms", [moved]))
@@ -74,13 +77,13 @@ def offset_path(path: LineString, d: float, nodes: set) -> LineString:
     if not parts:
         return path
     moved = max(parts, key=lambda p: p.length)
-    coords = list(moved.coords)
+    coords = shapely.get_coordinates(moved)
     # keep the original direction (GEOS keeps it for offset_curve in shapely 2)
-    if Point(coords[0]).distance(Point(start)) > Point(coords[-1]).distance(Point(start)):
-        coords.reverse()
+    if math.dist(coords[0], start) > math.dist(coords[-1], start):
+        coords = coords[::-1]
     # every open path ends where another path goes on (a junction, or a change of
     # setting): both run back to the shared end point, so the kerf-offset linework stays closed
-    return LineString([tuple(start)] + coords + [tuple(end)])
+    return LineString(np.vstack([start, coords, end]))
 
 
 def join_offsets(paths: list[LineString], laid: list[LineString], shifts: list[float], nodes: set) -> list[LineString]:
@@ -113,7 +116,7 @@ def join_offsets(paths: list[LineString], laid: list[LineString], shifts: list[f
         if meet is None or math.dist(meet, key) > 4 * abs(shifts[i]):
             continue
         out[i], out[j] = a[:-2] + [meet], [meet] + b[2:]  # the offset ends move to the crossing
-    return [LineString(c) for c in out]
+    return [LineString(np.asarray(c)) for c in out]
 
 
 def _crossing(p0, p1, q0, q1):
@@ -130,7 +133,7 @@ def release_path(op: Op, d: float, kerf: float) -> LineString | None:
     """A release path: the parent's laid path moved ``d`` to its left, round at the corners
     it goes outside of, with a spur into every corner of the parent it cannot follow (see
     ``sliver_spurs``), so that no point of the sliver is more than a kerf from both."""
-    line = LineString(list(op.points) + ([op.points[0]] if op.closed else []))
+    line = release_line(op)
     if op.closed:
         return sliver_spurs(offset_path(line, d, set()), line, kerf)
     moved = line.offset_curve(d, join_style="round", quad_segs=4)
@@ -138,8 +141,9 @@ def release_path(op: Op, d: float, kerf: float) -> LineString | None:
     if not parts:
         return None
     out = max(parts, key=lambda p: p.length)
-    if Point(out.coords[0]).distance(Point(line.coords[0])) > Point(out.coords[-1]).distance(Point(line.coords[0])):
-        out = LineString(list(out.coords)[::-1])
+    coords = shapely.get_coordinates(out)
+    if math.dist(coords[0], op.points[0]) > math.dist(coords[-1], op.points[0]):
+        out = LineString(coords[::-1])
     return sliver_spurs(out, line, kerf)
 
 
@@ -205,14 +209,14 @@ def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineSt
         else:
             coords.insert(k, tip)
     deduped = [coords[0]] + [c for a, c in zip(coords, coords[1:]) if math.dist(a, c) > 1e-9]
-    return LineString(deduped)
+    return LineString(np.asarray(deduped))
 
 
 def rotate_to(ring_line: LineString, start) -> LineString:
-    coords = list(ring_line.coords)[:-1]
-    i = min(range(len(coords)), key=lambda j: (coords[j][0] - start[0]) ** 2 + (coords[j][1] - start[1]) ** 2)
-    coords = coords[i:] + coords[:i]
-    return LineString(coords + [coords[0]])
+    """A closed line started at its vertex nearest ``start`` (the first of equals)."""
+    ring = shapely.get_coordinates(ring_line)[:-1]
+    i = int(np.argmin((ring[:, 0] - start[0]) ** 2 + (ring[:, 1] - start[1]) ** 2))
+    return LineString(np.vstack([ring[i:], ring[:i], ring[i : i + 1]]))
 
 
 def enclosed_area(path: LineString) -> float:
@@ -304,8 +308,8 @@ def sub_path(path: LineString, a: float, b: float) -> LineString | None:
 
 def release_line(op: Op) -> LineString:
     """An op's path as a line (a closed path ends where it starts)."""
-    pts = list(op.points) + ([op.points[0]] if op.closed else [])
-    return LineString(pts)
+    pts = np.asarray(op.points, dtype=float).reshape(-1, 2)
+    return LineString(np.vstack([pts, pts[:1]]) if op.closed else pts)
 
 
 def side_points(line: LineString, d: float, stations: int = 5) -> tuple[list[Point], list[Point]]:

@@ -17,7 +17,7 @@ def enclosures(paths: Sequence[tuple[Sequence[Point], bool]]) -> list[tuple[int,
     from shapely.geometry import LineString
 
     lines = np.array(
-        [LineString(list(p) + ([p[0]] if closed else [])) for p, closed in paths], dtype=object
+        [LineString(np.asarray(list(p) + ([p[0]] if closed else []), dtype=float)) for p, closed in paths], dtype=object
     )
     if len(lines) < 2:
         return []
