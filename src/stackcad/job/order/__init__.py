@@ -29,7 +29,8 @@ path starts and which way each open path runs:
    when the travel time above its lower bound is more than ``AUTO_SHARE`` of the job's
    laser time, keeping whichever job is faster: travel is a few per cent of a job, and the
    solver costs seconds where the fast search costs milliseconds.
-4. Local search from each start: 2-opt (run a stretch of paths backwards) and Or-opt (move
+4. Local search from each start (the fast search: the greedy tour, and the planner's order
+   only where the greedy tour came out longer than it as it stands): 2-opt (run a stretch of paths backwards) and Or-opt (move
    one to three paths elsewhere, either way round) under the precedence, over each path's
    nearest neighbours; then the best entries for the sequence by dynamic programming;
    repeated while it gains. The shortest tour wins. Then each pen set's entries are chosen

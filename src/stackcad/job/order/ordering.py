@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from ...process.ops import Op
 from ...process.progress import advance, step
 from .merges import MERGED_KINDS, Merge, doubled_cuts, merge_overlaps
-from .precedence import Point, enclosures
+from .precedence import TOL, Point, enclosures
 from .routing import solved
 from .tours import Tour, TourPath, earliest_first, greedy
 
@@ -70,8 +70,8 @@ def optimise(job: "Job", order: str = "auto") -> "Job":
     record what was done in ``job.extras["order"]`` and the time estimate on the job's
     machine in ``job.extras["time"]``. A job the pens cannot express stays as it is.
 
-    ``order``: "fast" (the greedy tour and the planner's order, polished by the local
-    search: a few milliseconds per path),
+    ``order``: "fast" (the greedy tour polished by the local search, and the planner's order
+    too where the greedy one came out longer than it: a millisecond or so per path),
     "thorough" (PyVRP's tours too) or "auto" (fast, then thorough where the travel still to
     save is worth more than ``AUTO_SHARE`` of the laser time; the faster job is kept)."""
     from ...errors import StackError
@@ -268,8 +268,14 @@ def _order_pen(ops: list[Op], start: Point, thorough: bool = False) -> tuple[lis
         log.warning("path order: contours of op %d cross; its pen keeps the planner's order", ops[0].id)
         return [(op, 0) for op in ops], list(ops)
     paths = [TourPath(op) for op in ops]
-    starts = [greedy(paths, start, succ, pred), (given, [0] * n)]
+    starts = [greedy(paths, start, succ, pred)]
     if thorough:
-        starts += solved(paths, start, succ, pred)
-    _, seq, choice = min((Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
+        starts += [(given, [0] * n), *solved(paths, start, succ, pred)]
+    best = min((Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
+    as_given = Tour(paths, start, given, [0] * n, succ, pred)
+    if not thorough and as_given.cost() < best[0] - TOL:
+        # the polished greedy tour was longer than the given order on no pen of the benchmarks:
+        # polishing the given order as well cost 4 % of air_hockey's compile and won 26 mm there
+        best = min(best, as_given.improved(), key=lambda t: t[0])
+    _, seq, choice = best
     return [(ops[i], choice[i]) for i in seq], [ops[i] for i in given]
