@@ -155,9 +155,17 @@ def split(poly: Polygon, limit: int = PIECE_COORDS) -> list[Polygon]:
             out.append(piece)
             continue
         if wide >= tall:
-            halves = [box(x0, y0, x0 + wide / 2, y1), box(x0 + wide / 2, y0, x1, y1)]
+            halves = [(x0, y0, x0 + wide / 2, y1), (x0 + wide / 2, y0, x1, y1)]
         else:
-            halves = [box(x0, y0, x1, y0 + tall / 2), box(x0, y0 + tall / 2, x1, y1)]
-        for half in shapely.intersection(piece, halves):
-            todo += [g for g in shapely.get_parts(half) if g.geom_type == "Polygon" and not g.is_empty]
+            halves = [(x0, y0, x1, y0 + tall / 2), (x0, y0 + tall / 2, x1, y1)]
+        for half in halves:
+            todo += [g for g in shapely.get_parts(_clipped(piece, half)) if g.geom_type == "Polygon" and not g.is_empty]
     return out
+
+
+def _clipped(poly: Polygon, rect: tuple[float, float, float, float]):
+    """``poly`` within ``rect``: GEOS's rectangle clip, 10-13 times faster than an overlay
+    (air_hockey's table, 1,517 coordinates round 68 holes), and the overlay where the clip
+    comes out invalid, as GEOS allows it to."""
+    clipped = shapely.clip_by_rect(poly, *rect)
+    return clipped if shapely.is_valid(clipped) else shapely.intersection(poly, box(*rect))
