@@ -77,13 +77,17 @@ def weld_length_in(job, region, interface: int, fused: list | None = None) -> fl
     """mm of path that welds ``interface`` inside ``region`` (a shapely polygon): what a
     ``stack.weld(..., strength=)`` request gets. ``fused``: ``fused_edges(job)``, when the
     caller asks for several requests (it reads the design at every edge of every op)."""
-    from shapely.geometry import Point
+    import shapely
 
+    edges = [
+        (seg, mid) for op, seg, mid, welded in (_fused(job) if fused is None else fused)
+        if op.kind != "heal" and any(i == interface for _, i in welded)
+    ]
+    if not edges:
+        return 0
     zone = region.buffer(job.process.kerf)
-    return sum(
-        seg for op, seg, mid, welded in (_fused(job) if fused is None else fused)
-        if op.kind != "heal" and any(i == interface for _, i in welded) and zone.covers(Point(mid))
-    )
+    inside = shapely.covers(zone, shapely.points([mid for _, mid in edges])).tolist()  # all at once
+    return sum(seg for (seg, _), yes in zip(edges, inside) if yes)
 
 
 def fused_edges(job) -> list:
