@@ -154,19 +154,29 @@ def samples_of(lines: list[LineString]) -> tuple[np.ndarray, np.ndarray, np.ndar
     return shapely.points(c[:, 0:2]), shapely.points(c[:, 2:4]), shapely.points(c[:, 4:6])
 
 
-def oriented(s: Segment) -> Segment:
-    """Orient a segment so that, in its lowest required sheet, the body is on the left.
+def oriented(segments: list[Segment]) -> list[Segment]:
+    """The segments oriented so that, in each one's lowest required sheet, the body is on the left.
 
     Between two bodies the alphabetically first is on the left; this makes the side of
     kerf compensation and the grouping key independent of how shapely noded the line.
+    The flipped lines are reversed at once; ``shapely.reverse`` keeps a line's precision
+    model, so the lines must float (``Arrangement._noded``'s do).
     """
+    flip = [i for i, s in enumerate(segments) if _backwards(s)]
+    out = list(segments)
+    if flip:
+        lines = shapely.reverse(np.array([segments[i].line for i in flip], dtype=object))
+        for i, line in zip(flip, lines):
+            s = segments[i]
+            out[i] = Segment(line, s.right, s.left, s.weld_at, s.spiral, s.strength)
+    return out
+
+
+def _backwards(s: Segment) -> bool:
     req = s.required
     k = min(req) if req else (s.weld_at or 0)
     a, b = s.left[k], s.right[k]
-    flip = (a is None and b is not None) or (a is not None and b is not None and a is not VOID and b is not VOID and str(b) < str(a))
-    if flip:
-        return Segment(LineString(shapely.get_coordinates(s.line)[::-1]), s.right, s.left, s.weld_at, s.spiral, s.strength)
-    return s
+    return (a is None and b is not None) or (a is not None and b is not None and a is not VOID and b is not VOID and str(b) < str(a))
 
 
 class Arrangement:
@@ -265,8 +275,8 @@ class Arrangement:
             seg = Segment(piece, left, right, weld_at, kind is not None, kind == "strength")
             if not any(i >= self.first_new for i in seg.required) and weld_at is None:
                 continue  # a boundary of an old sheet only, or between surplus and void
-            segments.append(oriented(seg))
-        return segments
+            segments.append(seg)
+        return oriented(segments)
 
     def _reach(self, segments: list[Segment]) -> None:
         """Every label a fusion on each side of each segment can reach, per sheet, from the
