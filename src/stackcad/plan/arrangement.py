@@ -135,22 +135,16 @@ def samples_of(lines: list[LineString]) -> tuple[np.ndarray, np.ndarray, np.ndar
     corner would read the wrong cells.
     """
     xy, owner = shapely.get_coordinates(np.asarray(lines, dtype=object), return_index=True)
-    starts = np.searchsorted(owner, np.arange(len(lines)))
-    ends = np.append(starts[1:], len(owner))
-    coords = xy.tolist()
-    out = []
-    for a, b in zip(starts.tolist(), ends.tolist()):
-        run = coords[a:b]
-        (x0, y0), (x1, y1) = max(zip(run, run[1:]), key=lambda e: math.dist(*e))
-        seg = math.dist((x0, y0), (x1, y1))
-        mx, my = (x0 + x1) / 2, (y0 + y1) / 2
-        if seg == 0:
-            out.append((mx, my, mx, my, mx, my))
-            continue
-        nx, ny = -(y1 - y0) / seg, (x1 - x0) / seg
-        d = min(SAMPLE, seg / 4)
-        out.append((mx, my, mx + d * nx, my + d * ny, mx - d * nx, my - d * ny))
-    c = np.array(out, dtype=float).reshape(-1, 6)
+    step = np.diff(xy, axis=0)
+    length = np.where(owner[1:] == owner[:-1], np.hypot(step[:, 0], step[:, 1]), -1.0)  # -1: between two lines
+    longest = np.maximum.reduceat(length, np.searchsorted(owner[:-1], np.arange(len(lines))))
+    at = np.flatnonzero(length == longest[owner[:-1]])
+    at = at[np.unique(owner[at], return_index=True)[1]]  # each line's first longest edge
+    a, b, seg = xy[at], xy[at + 1], length[at]
+    mid = (a + b) / 2
+    normal = np.column_stack([a[:, 1] - b[:, 1], b[:, 0] - a[:, 0]]) / np.where(seg > 0, seg, 1.0)[:, None]
+    off = normal * np.minimum(SAMPLE, seg / 4)[:, None]
+    c = np.hstack([mid, mid + off, mid - off])
     return shapely.points(c[:, 0:2]), shapely.points(c[:, 2:4]), shapely.points(c[:, 4:6])
 
 
