@@ -17,7 +17,8 @@ from lidmodels import perforated, slider
 import stackcad.plan.arrangement as arrangement
 import stackcad.plan.stages as stages_mod
 from stackcad.model.geometry import distances
-from stackcad.plan.stages import _joins_only_surplus, plan
+from stackcad.model.sheetmap import SheetMap
+from stackcad.plan.stages import _idle_releases, plan
 from stackcad.process.constants import Process
 from stackcad.simulate import simulate
 from stackcad.simulate.machine import _widest_gap
@@ -35,16 +36,6 @@ def _counting(monkeypatch, module, name):
     return calls
 
 
-def _idle_candidates(maps, ops, stage_list, process):
-    by_id = {op.id: op for op in ops}
-    top = {s.index: s.top for s in stage_list}
-    return [
-        op for op in ops
-        if op.kind == "release" and op.parent in by_id
-        and _joins_only_surplus(maps, by_id[op.parent], op, top[op.stage], process.kerf)
-    ]
-
-
 def test_the_slider_keeps_only_the_releases_a_failure_names_in_a_few_simulations(monkeypatch):
     maps, process = slider().sheet_maps(), Process()
     sims = _counting(monkeypatch, stages_mod, "simulate")
@@ -53,7 +44,7 @@ def test_the_slider_keeps_only_the_releases_a_failure_names_in_a_few_simulations
     # names kept (passes), and the removals' run: not one bisection per release
     assert len(sims) <= 4
     assert not [w for w in warnings if "smaller than designed" in w]  # no 0.2 mm trims
-    kept = _idle_candidates(maps, ops, stage_list, process)
+    kept = _idle_releases(maps, ops, stage_list, process)
     assert kept, "the slider's rails need some of their releases"
     for release in kept:  # each release kept is needed: without it the job fails
         assert not simulate(maps, [op for op in ops if op is not release], stage_list, process).ok, release.id
@@ -311,7 +302,7 @@ def test_a_design_s_plans_share_their_noding_release_paths_and_overlaps_keyed_by
     noded = _counting(monkeypatch, arrangement.Arrangement, "_noded")
     releases = _counting(monkeypatch, stage_mod, "release_path")
     overlaps = _counting(monkeypatch, arrangement, "polygons")
-    joins = _counting(monkeypatch, stages_mod, "_joins_only_surplus")
+    joins = _counting(monkeypatch, SheetMap, "labels_at")  # beside a release's parent
     assert ops_of(plan(maps, process, stages=[[0, 1], [2]])) == first
     assert not releases and not overlaps and not joins
     assert all(args[1] for args in noded)  # only the stage's welds and spirals noded in anew

@@ -99,15 +99,12 @@ def _fused(job):
     """(op, edge length, edge midpoint, what it joins) for every edge of every cut, weld and
     heal: a heal's healed body; a cut's or weld's set of (body, interface) it welds, read a
     kerf off each side from the design's labels, less what releases take away. The labels
-    of an op's edges are read at once per sheet (``RegionIndex.regions_at``)."""
+    of an op's edges are read at once per sheet (``SheetMap.labels_at``)."""
     import numpy as np
     import shapely
 
-    from ..model.sheetmap import OUTSIDE
-
     def labels(sheet: int, xy: np.ndarray) -> list:
-        m = job.sheet_maps[sheet]
-        return [OUTSIDE if i < 0 else m.regions[i].label for i in m.region_index.regions_at(shapely.points(xy))]
+        return job.sheet_maps[sheet].labels_at(shapely.points(xy))
 
     stage_top = {s.index: s.top for s in job.stages}
     released: dict[int, list[tuple[str, int]]] = {}

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterator, Sequence
 
+import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiLineString, Point, Polygon, box
 from shapely.ops import unary_union
@@ -127,6 +128,11 @@ class SheetMap:
         """Label of the region containing (x, y); ``OUTSIDE`` off the work area."""
         region = self.region_at(Point(x, y))
         return OUTSIDE if region is None else region.label
+
+    def labels_at(self, points) -> list:
+        """``label_at`` of each of ``points`` (shapely Points), asked at once."""
+        found = self.region_index.regions_at(np.asarray(points, dtype=object))
+        return [OUTSIDE if i < 0 else self.regions[i].label for i in found]
 
     def region_at(self, p: Point) -> Region | None:
         """The region containing ``p`` (None off the work area)."""

@@ -8,7 +8,7 @@ import numpy as np
 from shapely.ops import unary_union
 
 from ..errors import PlanError, fmt_point
-from ..model.sheetmap import OUTSIDE, SheetMap, WeldRequest, design_memo
+from ..model.sheetmap import SheetMap, WeldRequest, design_memo
 from ..process.constants import Process
 from ..process.ops import Op, Stage, fill_stage, operator_steps
 from ..simulate import simulate
@@ -208,15 +208,23 @@ def _idle_releases(maps, ops: list[Op], stages: list[Stage], process: Process) -
     one body, along their parent."""
     by_id = {op.id: op for op in ops}
     top = {s.index: s.top for s in stages}
-    # the plans a compile weighs release most parents alike: each answer is kept per design
-    kept = design_memo(maps, ("joins only surplus", process.kerf))
+    # the plans a compile weighs release most parents alike, from other stages: the labels
+    # beside each parent are kept per design and sheet
+    kept = design_memo(maps, ("labels beside", process.kerf))
 
     def idle(op: Op) -> bool:
         parent = by_id[op.parent]
-        key = (tuple(parent.points), parent.closed, op.side, op.sheet, top[op.stage])
-        if key not in kept:
-            kept[key] = _joins_only_surplus(maps, parent, op, top[op.stage], process.kerf)
-        return kept[key]
+        key = (tuple(parent.points), parent.closed, op.side)
+        if key not in kept:  # seven stations along the parent, a kerf off it on the release's side
+            left, right = side_points(parent.line, process.kerf, stations=7)
+            kept[key] = np.array(left if op.side == "left" else right, dtype=object)
+        labels = set()
+        for sheet in range(op.sheet - 1, top[op.stage] + 1):  # the sheets the release frees
+            if (key, sheet) not in kept:
+                kept[key, sheet] = frozenset(maps[sheet].labels_at(kept[key]))
+            labels |= kept[key, sheet]
+        bodies = {lab for lab in labels if isinstance(lab, str)}
+        return not bodies or (len(bodies) == 1 and bodies == labels)
 
     return [op for op in ops if op.kind == "release" and op.parent in by_id and op.stage in top and idle(op)]
 
@@ -225,18 +233,6 @@ def _blamed(group: list[Op], errors) -> list[Op]:
     """The releases of ``group`` on the side of a parent whose fusion a failure names."""
     fusions = {f for p in errors for f in p.fusions}
     return [op for op in group if (op.parent, op.side) in fusions]
-
-
-def _joins_only_surplus(maps, parent: Op, release: Op, top: int, d: float) -> bool:
-    """Whether the release's side holds only surplus, or only one body, at the sheets it frees."""
-    left, right = side_points(parent.line, d, stations=7)
-    points = np.array(left if release.side == "left" else right, dtype=object)
-    labels = set()
-    for i in range(release.sheet - 1, top + 1):  # label_at of every point, per sheet at once
-        found = maps[i].region_index.regions_at(points)
-        labels |= {OUTSIDE if k < 0 else maps[i].regions[k].label for k in found}
-    bodies = {lab for lab in labels if isinstance(lab, str)}
-    return not bodies or (len(bodies) == 1 and bodies == labels)
 
 
 FEWER_TRIES = 24
