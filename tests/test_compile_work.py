@@ -373,3 +373,25 @@ def test_a_strip_inside_its_one_slivered_part_leaves_nothing_beyond_it_without_a
     assert [g.area for g in beyond] == pytest.approx([s.difference(grown).area for s in strips], abs=1e-9)
     assert beyond[0].is_empty and beyond[1].is_empty  # inside the part grown by 0.1 mm
     assert overlaid == [0, 1]  # one strip meets one part and leaves it; the third meets two (the loop's)
+
+
+def test_op_points_are_rounded_as_python_rounds_them_ties_and_signs_included():
+    """``rounded`` (the planner's op points, worked out in numpy) gives the very doubles
+    Python's ``round(x, 6)`` gives: random coordinates, decimals a hair off a half (where
+    x·10⁶ itself rounds), exact halves, negative zeros and coordinates too large to scale."""
+    import math
+
+    from stackcad.process.ops import rounded
+
+    rng = np.random.default_rng(7)
+    grid = rng.integers(-10**9, 10**9, 20_000) / 1e6
+    values = np.concatenate([
+        rng.uniform(-1000, 1000, 40_000), grid + 5e-7, grid - 5e-7, grid + 4.9999999e-7,
+        [0.0, -0.0, 5e-7, -5e-7, 1.2345675, 2.5e-6, -1e-7, 123.4567895, 1e12, -3e9],
+    ])
+    xy = values[: len(values) // 2 * 2].reshape(-1, 2)
+    got = rounded(xy)
+    want = [(round(x, 6), round(y, 6)) for x, y in xy.tolist()]
+    assert all(type(v) is float for p in got[:3] for v in p)
+    assert got == want
+    assert [math.copysign(1, v) for p in got for v in p] == [math.copysign(1, v) for p in want for v in p]

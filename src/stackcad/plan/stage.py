@@ -15,7 +15,7 @@ from shapely.ops import substring
 from ..errors import PlanError, fmt_point
 from ..model.sheetmap import SheetMap, WeldRequest, design_memo
 from ..process.constants import Process
-from ..process.ops import Op, Stage
+from ..process.ops import Op, Stage, rounded
 from .arrangement import (
     MIN_WELD_AREA,
     NEAR,
@@ -433,7 +433,7 @@ class StagePlanner:
                 hint = self._unproven_heal(piece, side, near, parents[pi])
                 if hint is not None:
                     self.hints.append(hint)
-                pts = list(piece.coords)
+                pts = shapely.get_coordinates(piece)
                 if closed:
                     pts = pts[:-1]
                 out.append(
@@ -442,7 +442,7 @@ class StagePlanner:
                         self.stage.index,
                         "heal",
                         self.top,
-                        [(round(x, 6), round(y, 6)) for x, y in pts],
+                        rounded(pts),
                         closed=closed,
                         side=side,
                         parent=parents[pi].id,
@@ -527,7 +527,7 @@ class StagePlanner:
         return None
 
     def _op(self, kind: str, sheet: int, path: LineString, side=None, parent=None, note="") -> Op:
-        pts = shapely.get_coordinates(path).tolist()  # one array, not a tuple per vertex
+        pts = shapely.get_coordinates(path)  # one array, not a tuple per vertex
         closed = is_ring(path)
         if closed:
             pts = pts[:-1]
@@ -536,7 +536,7 @@ class StagePlanner:
             self.stage.index,
             kind,
             sheet,
-            [(round(x, 6), round(y, 6)) for x, y in pts],
+            rounded(pts),
             closed=closed,
             side=side,
             parent=parent,

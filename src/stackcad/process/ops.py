@@ -102,6 +102,23 @@ STEP_KINDS: tuple[str, ...] = ("remove", "lay", "focus", "lower table", "raise t
 """What a manual step does (``step["do"]``), docs/process.md "Stages"."""
 
 
+def rounded(coords) -> list[tuple[float, float]]:
+    """``[(round(x, 6), round(y, 6)), ...]`` of an (n, 2) array, worked out in numpy: the
+    nearest integer to x·10⁶ divided back by 10⁶ (a correctly rounded division: the double
+    nearest that decimal, as Python's ``round`` gives), and Python's own ``round`` wherever
+    x·10⁶ comes within 10⁻⁶ of a half (there the product's own rounding may decide). The
+    ops' points, an ops' worth of Python rounding: 2-3 % of a compile."""
+    xy = np.asarray(coords, dtype=float).reshape(-1, 2)
+    scaled = xy * 1e6
+    out = np.rint(scaled) / 1e6
+    unsure = (np.abs(scaled - np.floor(scaled) - 0.5) < 1e-6) | ~(np.abs(scaled) < 1e9)
+    points = out.tolist()
+    for i in np.flatnonzero(unsure.any(axis=1)).tolist():
+        x, y = xy[i].tolist()  # Python floats: a numpy float rounds as numpy does
+        points[i] = [round(x, 6), round(y, 6)]
+    return [(x, y) for x, y in points]
+
+
 @dataclass
 class Stage:
     """One run of the laser over the sheets present.
