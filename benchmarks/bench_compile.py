@@ -4,7 +4,8 @@ stackcad's time is what it does with the user's solids: slice every part's B-rep
 per-sheet footprints (``slicing.slice_part``), then ``Stack.compile`` (sheet maps, plan,
 stages, the simulation that checks the plan, path order; the path order's share is shown
 too). The baseline is build123d alone: ``section`` of all the parts' solids at every
-sheet's mid-height. Best of three.
+sheet's mid-height. Best of five of each, the two alternating (``common.best_of_both``: the
+machine's slow spells then fall on both sides of the ratio).
 
 Run:  .venv/bin/python benchmarks/bench_compile.py
 """
@@ -14,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 import statistics
 
-from common import best_of, models, table, verdict
+from common import best_of, best_of_both, models, table, verdict
 
 TARGET = 2.0
 """Geometric mean of stackcad / build123d over the models."""
@@ -42,8 +43,7 @@ def build123d_sections(stack) -> None:
 def main() -> list[list]:
     rows = []
     for m in models():
-        ours = best_of(lambda: stackcad_compile(m.stack))
-        base = best_of(lambda: build123d_sections(m.stack))
+        ours, base = best_of_both(lambda: stackcad_compile(m.stack), lambda: build123d_sections(m.stack))
         order = best_of(lambda: dataclasses.replace(m.job).optimise())  # its share of compile
         rows.append([m.name, len(m.stack.parts), len(m.stack.sheets), f"{ours:.2f}", f"{order:.2f}",
                      f"{base:.2f}", ours / base])

@@ -110,6 +110,18 @@ def best_of(fn: Callable[[], object], runs: int = 3) -> float:
     return best
 
 
+def best_of_both(a: Callable[[], object], b: Callable[[], object], runs: int = 5) -> tuple[float, float]:
+    """``best_of`` for ``a`` and for ``b``, their calls alternating: a spell in which this
+    shared machine runs slower then falls on both sides of their ratio, not on one."""
+    best = [float("inf"), float("inf")]
+    for _ in range(runs):
+        for k, fn in enumerate((a, b)):
+            start = time.process_time()
+            fn()
+            best[k] = min(best[k], time.process_time() - start)
+    return best[0], best[1]
+
+
 def table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
     """A plain text table, numbers right-aligned."""
     cells = [[str(h) for h in headers]] + [[f"{c:.2f}" if isinstance(c, float) else str(c) for c in r] for r in rows]
