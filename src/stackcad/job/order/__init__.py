@@ -30,10 +30,10 @@ path starts and which way each open path runs:
    laser time, keeping whichever job is faster: travel is a few per cent of a job, and the
    solver costs seconds where the fast search costs milliseconds.
 4. Local search from each start (the fast search: the greedy tour, and the planner's order
-   only where the greedy tour came out longer than it as it stands): 2-opt (run a stretch of paths backwards) and Or-opt (move
-   one to three paths elsewhere, either way round) under the precedence, over each path's
-   nearest neighbours; then the best entries for the sequence by dynamic programming;
-   repeated while it gains. The shortest tour wins. Then each pen set's entries are chosen
+   only where the greedy tour came out longer than it as it stands): 2-opt (run a stretch
+   of paths backwards) and Or-opt (move one to three paths elsewhere, either way round)
+   under the precedence, over each path's nearest neighbours; then the best entries for
+   the sequence by dynamic programming; repeated while it gains. The shortest tour wins. Then each pen set's entries are chosen
    again by the same dynamic programming over the whole set, its pens one after another
    (where one pen ends, the next starts), and kept where the job gets faster.
 5. The job's time as ``stackcad.job.timing`` estimates it (every pen set from the origin) is

@@ -274,8 +274,8 @@ def _order_pen(ops: list[Op], start: Point, thorough: bool = False) -> tuple[lis
     best = min((Tour(paths, start, seq, c, succ, pred).improved() for seq, c in starts), key=lambda t: t[0])
     as_given = Tour(paths, start, given, [0] * n, succ, pred)
     if not thorough and as_given.cost() < best[0] - TOL:
-        # the polished greedy tour was longer than the given order on no pen of the benchmarks:
-        # polishing the given order as well cost 4 % of air_hockey's compile and won 26 mm there
+        # never worse than the given order; polishing it on every pen cost 4 % of air_hockey's
+        # compile for 26 mm of travel
         best = min(best, as_given.improved(), key=lambda t: t[0])
     _, seq, choice = best
     return [(ops[i], choice[i]) for i in seq], [ops[i] for i in given]
