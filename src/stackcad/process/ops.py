@@ -105,14 +105,13 @@ STEP_KINDS: tuple[str, ...] = ("remove", "lay", "focus", "lower table", "raise t
 def rounded(coords) -> list[tuple[float, float]]:
     """``[(round(x, 6), round(y, 6)), ...]`` of an (n, 2) array, worked out in numpy: the
     nearest integer to x·10⁶ divided back by 10⁶ (a correctly rounded division: the double
-    nearest that decimal, as Python's ``round`` gives), and Python's own ``round`` wherever
-    x·10⁶ comes within 10⁻⁶ of a half (there the product's own rounding may decide). The
-    ops' points, an ops' worth of Python rounding: 2-3 % of a compile."""
+    nearest that decimal, as Python's ``round`` of a float gives), and ``round`` itself
+    wherever x·10⁶ comes within 10⁻⁶ of a half (there the product's own rounding may
+    decide). The ops' points, where rounding them one by one took 2-3 % of a compile."""
     xy = np.asarray(coords, dtype=float).reshape(-1, 2)
     scaled = xy * 1e6
-    out = np.rint(scaled) / 1e6
+    points = (np.rint(scaled) / 1e6).tolist()
     unsure = (np.abs(scaled - np.floor(scaled) - 0.5) < 1e-6) | ~(np.abs(scaled) < 1e9)
-    points = out.tolist()
     for i in np.flatnonzero(unsure.any(axis=1)).tolist():
         x, y = xy[i].tolist()  # Python floats: a numpy float rounds as numpy does
         points[i] = [round(x, 6), round(y, 6)]

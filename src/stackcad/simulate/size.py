@@ -87,8 +87,8 @@ def _trimmed(line: LineString, side: str, half: float, sheet_map: SheetMap, heal
         ks, depths = ks[ok], depths[ok]
         xy = shapely.get_coordinates(edges[ks])
         # the deepest point, ties (as printed) to the lowest, then to the first: one place for one trim
-        near = np.flatnonzero(depths >= depths.max() - 0.011).tolist()  # all whose depth may print as the deepest
-        j = min(near, key=lambda q: (-round(depths[q], 2), round(xy[q, 0], 1), round(xy[q, 1], 1)))
+        # numpy's rounding, as round() of a numpy float is; lexsort is stable: the first of equals
+        j = int(np.lexsort((np.round(xy[:, 1], 1), np.round(xy[:, 0], 1), -np.round(depths, 2)))[0])
         out[label] = (float(depths[j]), sum([line.length / n] * len(ks)), edges[ks[j]])  # summed as it was
     return out
 
