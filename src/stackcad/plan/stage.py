@@ -289,8 +289,9 @@ class StagePlanner:
         """Spiral welds for the welds asked for: always with ``spiral``, else where too short."""
         out = []
         outline = [s for s in segments if not s.spiral]  # what welds there besides a spiral
+        tree = STRtree([s.line for s in outline]) if self.requests else None
         for req in self.requests:
-            have = self.weld_length(outline, req)
+            have = self.weld_length(outline, req, tree)
             if not req.spiral and have >= req.min_length:
                 continue
             # 5 % over what is missing: the ends and kerf offsets of the laid paths weld a little less
@@ -329,12 +330,14 @@ class StagePlanner:
             f"or ask for at most {math.floor(most):.0f} N"
         )
 
-    def weld_length(self, segments: list[Segment], req: WeldRequest) -> float:
+    def weld_length(self, segments: list[Segment], req: WeldRequest, tree: STRtree | None = None) -> float:
         """How much surviving weld path the segments lay inside a requested region (a path
-        welding on both sides counts once: the strength is per mm of path)."""
+        welding on both sides counts once: the strength is per mm of path). ``tree``: of the
+        segments' lines, to read only those that reach the region."""
         zone = req.region.buffer(NEAR)
         total = 0.0
-        for s in segments:
+        at = range(len(segments)) if tree is None else sorted(tree.query(zone, predicate="intersects").tolist())
+        for s in (segments[i] for i in at):
             if any((req.body, req.interface) in self.surviving(s, side) for side in ("left", "right")):
                 total += s.line.intersection(zone).length
         return total
