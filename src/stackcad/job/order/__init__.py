@@ -33,9 +33,10 @@ path starts and which way each open path runs:
    only where the greedy tour came out longer than it as it stands): 2-opt (run a stretch
    of paths backwards) and Or-opt (move one to three paths elsewhere, either way round)
    under the precedence, over each path's nearest neighbours; then the best entries for
-   the sequence by dynamic programming; repeated while it gains. The shortest tour wins. Then each pen set's entries are chosen
-   again by the same dynamic programming over the whole set, its pens one after another
-   (where one pen ends, the next starts), and kept where the job gets faster.
+   the sequence by dynamic programming; repeated while it gains. The shortest tour wins.
+   Then each pen set's entries are chosen again by the same dynamic programming over the
+   whole set, its pens one after another (where one pen ends, the next starts), and kept
+   where the job gets faster.
 5. The job's time as ``stackcad.job.timing`` estimates it (every pen set from the origin) is
    compared with the planner's order (merged too): if it got worse, the planner's order
    stays. What was saved and merged, and which search ran (``extras["order"]["search"]``),
