@@ -76,14 +76,14 @@ def heal_calibration(material: "Material | str | Path | None" = None, machine: "
     from ..job import Job
     from ..machine.profiles import as_machine, as_material
     from ..model.sheetmap import Region, SheetMap
-    from ..process.ops import Op, Stage
+    from ..process.ops import Op, Stage, rounded
 
     machine, material = as_machine(machine), as_material(material)
     kerf, t = material.kerf, material.thickness
     ops: list[Op] = []
 
     def add(stage, kind, sheet, pts, closed=True, side=None, note=""):
-        ops.append(Op(len(ops), stage, kind, sheet, [(round(x, 6), round(y, 6)) for x, y in pts], closed, side,
+        ops.append(Op(len(ops), stage, kind, sheet, rounded(pts), closed, side,
                       None, note))
 
     def square(x, y, grow=0.0):  # counter-clockwise: left is inside

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from ...process.ops import Op
+from ...process.ops import Op, rounded
 from ..pens import PASS_KINDS
 from .precedence import TOL, Point
 
@@ -71,7 +71,7 @@ def merge_overlaps(ops: list[Op], sets: list["PenSet"]) -> tuple[list[Op], list[
                 op_id, next_id = next_id, next_id + 1
             else:
                 op_id = op.id
-            pts = [(round(x, 6), round(y, 6)) for x, y in piece]
+            pts = rounded(piece)
             out.append(dataclasses.replace(op, id=op_id, points=pts, closed=False))
     merged = [Merge(x, kept_by[x], sum(hi - lo for r in removed[x].values() for lo, hi in _union(r))) for x in sorted(removed)]
     return out, merged, _merges(doubled)
