@@ -14,7 +14,7 @@ from shapely.ops import substring
 
 from ..errors import fmt_point
 from ..model.geometry import distances_past
-from ..model.sheetmap import SheetMap
+from ..model.sheetmap import SheetMap, design_memo
 from ..process.constants import Process
 from ..process.ops import KINDS, Op, Stage
 from .outcome import Piece
@@ -86,6 +86,17 @@ class Machine:
         self.ran: dict[int, Op] = {}
         self.reach: dict[int, range] = {}  # sheets each cut or weld went through
         self.evaporated: dict[int, list[tuple[int, LineString]]] = defaultdict(list)  # release lines per sheet
+        # what an op makes of its own path (its fusion strips, a release's zone and sliver, a
+        # heal's zone) depends on that path alone: kept per design, for the plans a compile
+        # weighs and their simulations, which run most ops alike
+        self._shapes = design_memo(list(sheet_maps), ("op shapes", process)) if sheet_maps else {}
+
+    def _kept(self, what: str, ops: tuple[Op, ...], make):
+        """``make()``, worked out once per design for ops with the paths of ``ops``."""
+        key = (what, *((op.closed, op.side, tuple(op.points)) for op in ops))
+        if key not in self._shapes:
+            self._shapes[key] = make()
+        return self._shapes[key]
 
     def run(self, op: Op, stage: Stage) -> str | None:
         """Apply ``op`` in ``stage``; if it cannot run, return why instead."""
@@ -137,9 +148,10 @@ class Machine:
             self.severs[sheet].append((op.id, line))
         low = op.sheet if op.kind == "cut" else op.sheet - 1
         if low < top:
-            strip_path = _trim(line, _CLEAR)
-            for side in SIDES:
-                fusion = Fusion(op, side, low, top, _band(strip_path, side, _CLEAR, FUSION_WIDTH))
+            strips = self._kept("fusion strips", (op,), lambda: [
+                _band(_trim(line, _CLEAR), side, _CLEAR, FUSION_WIDTH) for side in SIDES])
+            for side, strip in zip(SIDES, strips):
+                fusion = Fusion(op, side, low, top, strip)
                 self.fusions.append(fusion)
                 self._sides[op.id, side].append(fusion)
 
@@ -153,15 +165,7 @@ class Machine:
                 self.evaporated[sheet].append((op.id, line))
                 if sheet not in self.reach[op.parent]:
                     self.severs[sheet].append((op.id, line))
-            # Mitred, so that at a corner the zone still reaches the parent's strip.
-            reach = self.process.release_offset + 2 * FUSION_WIDTH
-            # round ends: the release melts around its tip too, where the parent turns
-            # back to a junction (kerf-offset paths end in a short leg to their junction)
-            # (and round too where the line turns back: a mitre folds back on itself at a
-            # spur's tip, leaving a notch; at gentler turns the mitre holds the round)
-            zone = line.buffer(reach, cap_style="round", join_style="mitre")
-            if _turns_back(line):
-                zone = shapely.union(zone, line.buffer(reach, cap_style="round", join_style="round"))
+            zone = self._kept("release zone", (op,), lambda: _release_zone(line, self.process.release_offset))
         else:  # no path given: the release runs along the whole parent
             zone = box(-1e9, -1e9, 1e9, 1e9)
         for fusion in self._sides.get((op.parent, op.side), ()):
@@ -171,10 +175,7 @@ class Machine:
         # The zone stops half a tolerance short of the heal's ends, the severs are split a
         # whole tolerance short: what lies between the splits is inside, what crosses at
         # the ends is outside.
-        line = _path(op)
-        reach = self.process.heal_offset + _HEAL_TOL
-        zone = _band(_trim(line, _HEAL_TOL / 2), op.side, -_HEAL_TOL, reach)
-        caps = _end_caps(_trim(line, _HEAL_TOL), op.side, -2 * _HEAL_TOL, reach + _HEAL_TOL)
+        zone, caps = self._kept("heal zone", (op,), lambda: _heal_zone(_path(op), op.side, self.process.heal_offset))
         self.severs[op.sheet] = _erase(self.severs[op.sheet], zone, caps)
 
     def _refusal(self, op: Op, stage: Stage) -> str | None:
@@ -209,13 +210,14 @@ class Machine:
         part's kerf in the sheets below."""
         d = self.process.heal_offset / 2
         samples = _side_samples(_path(op), op.side, d)
+        at = np.array(samples, dtype=object)
         for release_id, line in self.evaporated[op.sheet]:
-            if any(line.distance(p) < d - 1e-3 for p in samples):
+            if (shapely.distance(line, at) < d - 1e-3).any():
                 return (
                     f"its sliver on the {op.side} is gone: release {release_id} evaporated it, so the "
                     f"heal has nothing to bend over the gap; heal from the other side"
                 )
-        return self._gap_refusal(op) or self._below_refusal(op, samples)
+        return self._gap_refusal(op) or self._kept(("below", op.sheet), (op,), lambda: self._below_refusal(op, samples))
 
     def _gap_refusal(self, op: Op) -> str | None:
         """The gap a heal bridges: its cut's kerf, widened by any release kerf that runs beside
@@ -223,18 +225,18 @@ class Machine:
         p = self.process
         line = _path(op)
         other = "right" if op.side == "left" else "left"
-        spacing = 0.1
-        stations = np.array(_stations(line, p.kerf, spacing), dtype=object)
+        spacing, reach = 0.1, p.kerf + 1e-3
+        stations = None  # worked out once a release comes near
         widest, by, at = p.kerf, None, None
         for release_id, rel in self.evaporated[op.sheet]:
-            if rel.distance(line) > p.kerf + 1e-3:
+            if not shapely.dwithin(rel, line, reach):
                 continue
             # a release whose kerf reaches the cut's kerf, on the side away from the sliver,
             # running beside it for a kerf's length at least (one crossing it widens nothing)
-            gaps = shapely.distance(rel, stations)
-            close = np.flatnonzero(gaps <= p.kerf + 1e-3)
-            sides = _sides_of(line, shapely.get_point(shapely.shortest_line(rel, stations[close]), 0))
-            beside = [(float(gaps[k]), stations[k]) for k, side in zip(close.tolist(), sides) if side == other]
+            stations = _stations(line, p.kerf, spacing) if stations is None else stations
+            close, gaps, nearest = _nearest_within(rel, stations, reach)
+            sides = _sides_of(line, nearest)
+            beside = [(float(g), stations[k]) for k, g, side in zip(close.tolist(), gaps, sides) if side == other]
             if len(beside) * spacing < 2 * p.kerf:
                 continue
             d, m = max(beside, key=lambda t: t[0])
@@ -282,10 +284,9 @@ class Machine:
         if op.sheet < lowest:
             return f"a release of {parent.kind} {parent.id} needs sheet >= {lowest}"
         if len(op.points) >= 2:
-            lies = _side_of(_path(parent), _path(op).interpolate(0.5, normalized=True))
+            lies, width, at = self._kept("sliver", (op, parent), lambda: _sliver(op, parent, self.process.kerf))
             if lies is not None and lies != op.side:
                 return f"it lies on the {lies} of {parent.kind} {parent.id} but says {op.side}"
-            width, at = _widest_gap(_path(op), _path(parent), 4 * self.process.kerf, SLIVER_MAX * self.process.kerf)
             if width > SLIVER_MAX * self.process.kerf:
                 return (
                     f"the sliver between it and {parent.kind} {parent.id} is {width:.2f} mm wide near "
@@ -293,6 +294,13 @@ class Machine:
                     f"kerfs' reach and does not evaporate; run the release into that corner"
                 )
         return None
+
+
+def _sliver(release: Op, parent: Op, kerf: float) -> tuple[str | None, float, tuple]:
+    """(the side of ``parent`` the release lies on, and ``_widest_gap`` between them)."""
+    line = _path(release)
+    lies = _side_of(_path(parent), line.interpolate(0.5, normalized=True))
+    return (lies, *_widest_gap(line, _path(parent), 4 * kerf, SLIVER_MAX * kerf))
 
 
 def is_spiral(op: Op) -> bool:
@@ -320,14 +328,39 @@ def is_spiral(op: Op) -> bool:
     return min(first, last) <= 0.8 * max(first, last)
 
 
-def _stations(line: LineString, end: float, spacing: float = 0.5) -> list[Point]:
-    """Points along ``line`` every ``spacing`` mm, none within ``end`` of its ends."""
+def _stations(line: LineString, end: float, spacing: float = 0.5) -> np.ndarray:
+    """Points along ``line`` every ``spacing`` mm, none within ``end`` of its ends (an array
+    of Points, interpolated at once)."""
     usable = line.length if line.is_closed else line.length - 2 * end
     if usable <= 0:
-        return [line.interpolate(0.5, normalized=True)]
+        return np.array([line.interpolate(0.5, normalized=True)], dtype=object)
     n = max(1, int(usable / spacing))
     start = 0.0 if line.is_closed else end
-    return [line.interpolate(start + usable * (k + 0.5) / n) for k in range(n)]
+    at = start + usable * (np.arange(n) + 0.5) / n
+    # interpolated in numpy: GEOS walks the line from its start for every point
+    c = shapely.get_coordinates(line)
+    step = np.diff(c, axis=0)
+    run = np.concatenate([[0.0], np.cumsum(np.sqrt(step[:, 0] ** 2 + step[:, 1] ** 2))])
+    k = np.clip(np.searchsorted(run, at, side="right") - 1, 0, len(step) - 1)
+    frac = (at - run[k]) / np.where(run[k + 1] > run[k], run[k + 1] - run[k], 1.0)
+    return shapely.points(c[k] + np.clip(frac, 0.0, 1.0)[:, None] * step[k])
+
+
+def _nearest_within(line: LineString, points: np.ndarray, reach: float):
+    """(indices, distances, nearest points of ``line``) of the ``points`` within ``reach`` of
+    ``line``, in their order: asked of a tree of the line's segments (GEOS alone measures
+    every point against every segment: a heal's 2,500 stations beside a 1,500-vertex release
+    took 10 ms), each point's distance the least to any segment, as GEOS's to the line."""
+    c = shapely.get_coordinates(line)
+    segments = shapely.linestrings(np.stack([c[:-1], c[1:]], axis=1))
+    (i, j), d = STRtree(segments).query_nearest(
+        points, max_distance=2 * reach, return_distance=True, all_matches=False
+    )
+    keep = d <= reach
+    i, j, d = i[keep], j[keep], d[keep]
+    order = np.argsort(i, kind="stable")
+    i, j, d = i[order], j[order], d[order]
+    return i, d, shapely.get_point(shapely.shortest_line(segments[j], points[i]), 0)
 
 
 def _nearest(line, p):
@@ -417,6 +450,28 @@ def _band(line: LineString, side: str, near: float, far: float) -> Polygon:
     sign = 1.0 if side == "left" else -1.0
     middle = shapely.offset_curve(line, sign * (near + far) / 2)
     return middle.buffer((far - near) / 2, cap_style="flat")
+
+
+def _release_zone(line: LineString, offset: float) -> Polygon:
+    """Where a release along ``line`` takes its parent's fusion away."""
+    # Mitred, so that at a corner the zone still reaches the parent's strip.
+    reach = offset + 2 * FUSION_WIDTH
+    # round ends: the release melts around its tip too, where the parent turns
+    # back to a junction (kerf-offset paths end in a short leg to their junction)
+    # (and round too where the line turns back: a mitre folds back on itself at a
+    # spur's tip, leaving a notch; at gentler turns the mitre holds the round)
+    zone = line.buffer(reach, cap_style="round", join_style="mitre")
+    if _turns_back(line):
+        zone = shapely.union(zone, line.buffer(reach, cap_style="round", join_style="round"))
+    return zone
+
+
+def _heal_zone(line: LineString, side: str, offset: float) -> tuple[Polygon, list[LineString]]:
+    """(zone, end caps) of a heal along ``line``: what it closes (see ``Machine._heal``)."""
+    reach = offset + _HEAL_TOL
+    zone = _band(_trim(line, _HEAL_TOL / 2), side, -_HEAL_TOL, reach)
+    caps = _end_caps(_trim(line, _HEAL_TOL), side, -2 * _HEAL_TOL, reach + _HEAL_TOL)
+    return zone, caps
 
 
 def _end_caps(line: LineString, side: str, near: float, far: float) -> list[LineString]:
