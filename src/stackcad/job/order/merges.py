@@ -137,8 +137,13 @@ def _overlaps(paths: list[tuple[int, Sequence[Point], bool]]):
     if not owner:
         return
     a, b = np.concatenate(a), np.concatenate(b)
-    tree = shapely.STRtree(shapely.linestrings(np.stack([a, b], axis=1)))
-    s, t = tree.query(tree.geometries, predicate="dwithin", distance=TOL)
+    # candidates by the segments' boxes alone, grown by TOL: a collinear overlap longer than
+    # TOL lies within TOL of both segments, so ``_shared`` finds every pair GEOS's ``dwithin``
+    # finds, without a distance per pair (most pairs are adjacent pieces of one path, meeting
+    # at a vertex), nor a geometry per segment (boxes are made faster than lines)
+    lo, hi = np.minimum(a, b) - TOL, np.maximum(a, b) + TOL
+    boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    s, t = shapely.STRtree(boxes).query(boxes)
     s, t = s[s < t], t[s < t]  # t is later in run order
     lo_s, hi_s = _shared(a[s], b[s], a[t], b[t])
     hit = hi_s - lo_s > TOL
