@@ -352,11 +352,17 @@ class Arrangement:
         old = any(sheet < self.first_new for sheet in sheets)
         need = [i for i, k in enumerate(keys) if old or any((k, s) not in kept[sh] for sh in kept for s in sides)]
         strips = [np.full(len(lines), None, dtype=object) for _ in (0, 1)]
-        if need:
-            made = side_strips([lines[i] for i in need], NEAR, [keys[i][1] for i in need], junctions,
-                               reach=NEAR + half, right=1 in sides)
-            for side, geoms in zip(strips, made):
-                side[need] = geoms
+        # a strip depends on its key alone too: the stages of a break read old sheets beside
+        # the very segments a draft's one stage banded (kept per design, both sides or the left)
+        made = design_memo(self.maps, ("near strips", half))
+        right = 1 in sides
+        missing = [i for i in need if (keys[i], True) not in made and (right or (keys[i], False) not in made)]
+        if missing:
+            found = side_strips([lines[i] for i in missing], NEAR, [keys[i][1] for i in missing], junctions,
+                                reach=NEAR + half, right=right)
+            made.update(((keys[i], right), pair) for i, pair in zip(missing, zip(*found)))
+        for i in need:
+            strips[0][i], strips[1][i] = made.get((keys[i], True)) or made[keys[i], False]
         out = [[None] * len(lines), [None] * len(lines)]
         for s in sides:
             geoms = strips[s]
