@@ -215,8 +215,10 @@ class Arrangement:
         found = m.region_index.regions_at(np.array(points, dtype=object))
         out = [VOID if i < 0 else m.regions[i].label for i in found]
         if sheet < self.first_new:
-            for k, lab in enumerate(out):
-                if lab is None and self._void[sheet].covers(points[k]):
+            surplus = [k for k, lab in enumerate(out) if lab is None]
+            if surplus:
+                taken = shapely.covers(self._void[sheet], np.asarray(points, dtype=object)[surplus])
+                for k in np.asarray(surplus)[taken].tolist():
                     out[k] = VOID
         return out
 
@@ -255,21 +257,24 @@ class Arrangement:
         # the pieces' coordinates stay on the grid, their precision model floats: GEOS keeps a
         # fixed-precision geometry's buffers and overlays on its grid, at a cost (tiles6's strip
         # overlays took 4x as long where the segments kept it)
-        pieces = [g for g in shapely.set_precision(list(getattr(noded, "geoms", [noded])), 0) if g.length > 1e-9]
-        weld_tree = STRtree([w[0] for w in weld_lines]) if weld_lines else None
+        pieces = shapely.set_precision(shapely.get_parts(noded), 0)
+        pieces = pieces[shapely.length(pieces) > 1e-9].tolist()
         segments = []
         mids, lps, rps = samples_of(pieces)
         lefts = zip(*(self.labels(i, lps) for i in self.sheets))
         rights = zip(*(self.labels(i, rps) for i in self.sheets))
-        for piece, mid, left, right in zip(pieces, mids, lefts, rights):
-            weld_at, kind = None, None
-            if weld_tree is not None:
-                for j in weld_tree.query(mid, predicate="dwithin", distance=1e-4):
-                    weld_at, kind = weld_lines[int(j)][1], (weld_lines[int(j)][2:] or [None])[0]
-            seg = Segment(piece, left, right, weld_at, kind is not None, kind == "strength")
-            if not any(i >= self.first_new for i in seg.required) and weld_at is None:
+        welds: dict[int, tuple] = {}  # piece -> the weld line it lies on (the last the tree lists)
+        if weld_lines:
+            for k, j in zip(*STRtree([w[0] for w in weld_lines]).query(mids, predicate="dwithin", distance=1e-4).tolist()):
+                welds[k] = weld_lines[j]
+        new = self.first_new
+        for k, (piece, left, right) in enumerate(zip(pieces, lefts, rights)):
+            weld = welds.get(k)
+            if weld is None and not any(a != b and a is not VOID and b is not VOID for a, b in zip(left[new:], right[new:])):
                 continue  # a boundary of an old sheet only, or between surplus and void
-            segments.append(seg)
+            kind = None if weld is None else (weld[2:] or [None])[0]
+            segments.append(Segment(piece, left, right, None if weld is None else weld[1], kind is not None,
+                                    kind == "strength"))
         return oriented(segments)
 
     def _reach(self, segments: list[Segment]) -> None:
