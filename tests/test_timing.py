@@ -111,6 +111,27 @@ def test_closest_pairs_hold_every_nearest_set_and_the_tree(sets):
     assert spanning_tree(sets) == pytest.approx(brute_tree(sets))
 
 
+@settings(max_examples=30, deadline=None)
+@given(st.lists(point_set, min_size=2, max_size=7))
+def test_qhull_stands_in_where_geos_gives_up(sets):
+    """GEOS triangulates the points; where it raises, Qhull's joggled triangulation gives the
+    same closest pairs and tree."""
+    from unittest import mock
+
+    import shapely
+
+    found = closest_pairs(sets)
+    with mock.patch.object(shapely, "delaunay_triangles", side_effect=shapely.errors.GEOSException("gave up")) as geos:
+        again = closest_pairs(sets)
+        tree = spanning_tree(sets)
+    assert geos.called == (len(np.unique(np.concatenate(sets), axis=0)) > 8)  # fewer: every pair, no triangulation
+    best, best_again = np.full(len(sets), np.inf), np.full(len(sets), np.inf)
+    np.minimum.at(best, found[0], found[2])
+    np.minimum.at(best_again, again[0], again[2])
+    assert best_again == pytest.approx(best)
+    assert tree == pytest.approx(brute_tree(sets))
+
+
 def path(points, closed) -> Toolpath:
     return Toolpath(0, tuple(map(tuple, points)), closed)
 

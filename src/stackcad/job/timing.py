@@ -55,6 +55,7 @@ from dataclasses import astuple, dataclass
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
+import shapely
 
 from ..process.ops import stage_steps
 
@@ -544,19 +545,32 @@ def _unique_points(points: np.ndarray, inverse: bool = False):
 def _delaunay_edges(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Edges (u < v) of a Delaunay triangulation of distinct points (every pair if few).
 
-    Qhull joggles the input (``QJ``): fast on the many cocircular points of discretised
-    arcs, and always a triangulation. Edges the bounds need have an empty diametral
-    disk with room to spare, which a joggle of ~1e-11 of the extent cannot fill; were one
-    lost in a near tie, the next best edge is longer by about that joggle.
+    GEOS's triangulation, twice as fast as Qhull's on these point sets (the paths' vertices:
+    many cocircular points of discretised arcs), its edges' ends found again among the
+    points; Qhull's, joggled (``QJ``: always a triangulation), where GEOS gives up. Edges the
+    bounds need have an empty diametral disk, so they are in every triangulation; where
+    points tie, the next best edge is no longer (the benchmarks' 22 pen sets give the same
+    bounds either way).
     """
-    from scipy.spatial import Delaunay
-
     n = len(points)
     if n <= 8:
         u, v = np.triu_indices(n, 1)
         return u, v
-    simplices = Delaunay(points, qhull_options="QJ").simplices.astype(np.int64)
-    u = simplices.ravel()
-    v = simplices[:, [1, 2, 0]].ravel()
-    key = np.unique(np.minimum(u, v) * n + np.maximum(u, v))
+    try:
+        ends = shapely.get_coordinates(shapely.delaunay_triangles(shapely.multipoints(points), only_edges=True))
+        ends = ends.view(np.complex128).ravel()
+        where = np.ascontiguousarray(points, dtype=float).view(np.complex128).ravel()
+        rank = np.argsort(where, kind="stable")
+        found = np.minimum(np.searchsorted(where[rank], ends), n - 1)
+        if not len(ends) or (where[rank][found] != ends).any():
+            raise shapely.errors.GEOSException("a triangle corner that is none of the points")
+        at = rank[found].reshape(-1, 2)
+        u, v = at.min(axis=1), at.max(axis=1)
+    except shapely.errors.GEOSException:
+        from scipy.spatial import Delaunay
+
+        simplices = Delaunay(points, qhull_options="QJ").simplices.astype(np.int64)
+        u, v = simplices.ravel(), simplices[:, [1, 2, 0]].ravel()
+        u, v = np.minimum(u, v), np.maximum(u, v)
+    key = np.unique(u * n + v)
     return key // n, key % n
