@@ -43,6 +43,7 @@ class RegionIndex:
 
     def __init__(self, polygons: Sequence[Polygon], disjoint: bool = False):
         self.polygons = np.array(list(polygons), dtype=object)
+        self.disjoint = disjoint
         self.tree = STRtree(self.polygons)
         """The regions' boxes."""
         self.box: tuple[float, float, float, float] | None = None
@@ -89,7 +90,8 @@ class RegionIndex:
 
     def overlap_areas(self, probes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(probe, region, area)`` for every probe and region whose interiors or boundaries
-        meet, with the area they share (0 where they only touch)."""
+        meet, with the area they share (0 where they only touch; and, among disjoint regions,
+        where another piece holds the probe whole: what it shares with the rest is none)."""
         pieces, owner, tree = self._split()
         pi, qi = tree.query(probes, predicate="intersects")
         if len(pi) == 0:
@@ -99,6 +101,10 @@ class RegionIndex:
         areas = shapely.area(probes[pi])
         whole = shapely.contains(pieces[qi], probes[pi])
         rest = np.flatnonzero(~whole)
+        if self.disjoint:  # the other pieces a held probe meets, it only touches
+            held = np.isin(pi[rest], pi[whole])
+            areas[rest[held]] = 0.0
+            rest = rest[~held]
         touch = shapely.touches(pieces[qi[rest]], probes[pi[rest]])
         areas[rest[touch]] = 0.0
         rest = rest[~touch]

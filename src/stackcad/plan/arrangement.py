@@ -6,7 +6,6 @@ from __future__ import annotations
 import collections
 import dataclasses
 import functools
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -265,12 +264,14 @@ class Arrangement:
         rights = zip(*(self.labels(i, rps) for i in self.sheets))
         welds: dict[int, tuple] = {}  # piece -> the weld line it lies on (the last the tree lists)
         if weld_lines:
-            for k, j in zip(*STRtree([w[0] for w in weld_lines]).query(mids, predicate="dwithin", distance=1e-4).tolist()):
+            on = STRtree([w[0] for w in weld_lines]).query(mids, predicate="dwithin", distance=1e-4)
+            for k, j in zip(*on.tolist()):
                 welds[k] = weld_lines[j]
         new = self.first_new
         for k, (piece, left, right) in enumerate(zip(pieces, lefts, rights)):
             weld = welds.get(k)
-            if weld is None and not any(a != b and a is not VOID and b is not VOID for a, b in zip(left[new:], right[new:])):
+            apart = any(a != b and a is not VOID and b is not VOID for a, b in zip(left[new:], right[new:]))
+            if weld is None and not apart:
                 continue  # a boundary of an old sheet only, or between surplus and void
             kind = None if weld is None else (weld[2:] or [None])[0]
             segments.append(Segment(piece, left, right, None if weld is None else weld[1], kind is not None,

@@ -87,8 +87,8 @@ class Machine:
         self.reach: dict[int, range] = {}  # sheets each cut or weld went through
         self.evaporated: dict[int, list[tuple[int, LineString]]] = defaultdict(list)  # release lines per sheet
         # what an op makes of its own path (its fusion strips, a release's zone and sliver, a
-        # heal's zone) depends on that path alone: kept per design, for the plans a compile
-        # weighs and their simulations, which run most ops alike
+        # heal's zone and keep-out below) depends on that path alone: kept per design, for the
+        # plans a compile weighs and their simulations, which run most ops alike
         self._shapes = design_memo(list(sheet_maps), ("op shapes", process)) if sheet_maps else {}
 
     def _kept(self, what: str, ops: tuple[Op, ...], make):
@@ -217,7 +217,8 @@ class Machine:
                     f"its sliver on the {op.side} is gone: release {release_id} evaporated it, so the "
                     f"heal has nothing to bend over the gap; heal from the other side"
                 )
-        return self._gap_refusal(op) or self._kept(("below", op.sheet), (op,), lambda: self._below_refusal(op, samples))
+        below = lambda: self._below_refusal(op, samples)
+        return self._gap_refusal(op) or self._kept(f"keep-out below sheet {op.sheet}", (op,), below)
 
     def _gap_refusal(self, op: Op) -> str | None:
         """The gap a heal bridges: its cut's kerf, widened by any release kerf that runs beside
