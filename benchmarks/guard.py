@@ -1,9 +1,11 @@
 """The CI regression guard: a short run of a few models that fails when compile gets slow or
 the job it makes gets worse, against thresholds with room for a noisy, shared machine.
 
-Per model: stackcad's work on the solids (slicing every part again, then ``Stack.compile``,
-as ``bench_compile`` measures it) against build123d alone sectioning the same solids at every
-sheet's mid-height (best of three); the travel against the lower bound the report prints;
+Per model: stackcad's work on the solids (slicing every part again, then ``Stack.compile``
+on fresh sheet maps, as ``bench_compile`` measures it) against build123d alone sectioning the
+same solids at every sheet's mid-height, the best of three of each, the two alternating
+(``common.best_of_both``: a slow spell then falls on both sides of the ratio, and one slow
+compile is not the figure); the travel against the lower bound the report prints;
 the laser time against the design's bound. Times are CPU seconds of this process, so other
 work on the machine slows both sides alike, not the ratio. The models: three examples and
 one generated campus of 100 buildings, under a minute on 2 cores.
@@ -18,23 +20,23 @@ from __future__ import annotations
 import runpy
 import statistics
 import sys
-import time
 
-from common import EXAMPLES, campus, table
+from common import EXAMPLES, best_of_both, campus, table
 
-COMPILE = 8.0
+COMPILE = 4.0
 """Most the campus's compile may take, as a multiple of build123d's section of the same solids.
-2.6 on a quiet machine on 2026-12-25 after issue 23's fourth round, 3.3-5.1 in three
-fresh-clone CI runs that day (7.2 after the second round, 12.2 before it, 17 with CI's two
-lanes' load), with ``stages="auto"`` weighing a stage break on the one stage's draft: about
-three times the quiet figure, as CI's load read twice it. 2.6 before the weighing, 4.2 when
-PyVRP's tours first ran in every compile."""
-EXAMPLES_MEAN = 15.0
-"""Most the examples' geometric mean of that ratio may be: 7.4 on a quiet machine on
-2026-12-25 after issue 23's fourth round (11.5 after the second, 26 before it, 38 under
-load), 9 before the weighed stage break and the heal-gap and sliver checks. A few solids
-take build123d milliseconds to section, while compile's plans cost a fixed few tenths of a
-second."""
+1.4-1.6 on a quiet machine on 2026-12-25 after issue 23's tenth round (``bench_compile``'s
+campus100), 1.65-2.37 in five fresh-clone CI runs after its ninth and tenth rounds, each
+timing one compile (2.6 quiet and 3.3-5.1 in CI after its fourth round, 7.2 after the second,
+12.2 before it; 4.2 when PyVRP's tours first ran in every compile, against 2.25 before). CI's
+two lanes load the machine and once read twice the quiet figure: 4 leaves that and a half
+more, and fails a compile two and a half times as slow as today's."""
+EXAMPLES_MEAN = 8.0
+"""Most the examples' geometric mean of that ratio may be: 3.6 on a quiet machine on
+2026-12-25 after issue 23's tenth round, 3.5-4.35 in the five CI runs (7.4 quiet after the
+fourth round, 11.5 after the second, 26 before it, 38 under load). A few solids take
+build123d milliseconds to section, while compile's plans cost a fixed tenth of a second or
+two, so these ratios swing more than the campus's: twice the quiet figure, and a tenth."""
 TRAVEL = 2.5
 """Most the travel may be, as a multiple of the lower bound the report prints."""
 JOB_TIME = 1.8
@@ -42,12 +44,6 @@ JOB_TIME = 1.8
 
 EXAMPLE_MODELS = ("scissors", "robot", "pinball")
 CAMPUS = 100
-
-
-def cpu(fn) -> float:
-    start = time.process_time()
-    fn()
-    return time.process_time() - start
 
 
 def stacks() -> list[tuple[str, object]]:
@@ -61,16 +57,13 @@ def stacks() -> list[tuple[str, object]]:
 
 
 def main() -> int:
-    from bench_compile import build123d_sections
-    from bench_scaling import slicing
+    from bench_compile import build123d_sections, stackcad_compile
 
     campus(1).compile()  # imports and caches are not what is guarded
     rows, failed = [], []
     for name, stack in stacks():
-        stack.sheet_maps()
-        jobs = []
-        ours = cpu(lambda: jobs.append(stack.compile())) + cpu(lambda: slicing(stack))
-        base = min(cpu(lambda: build123d_sections(stack)) for _ in range(3))
+        jobs = [stack.compile()]  # the job whose travel and laser time are guarded
+        ours, base = best_of_both(lambda: stackcad_compile(stack), lambda: build123d_sections(stack), runs=3)
         t = jobs[0].timing()
         ratios = {
             "compile": ours / base,
