@@ -272,26 +272,22 @@ def _flanks(bits: list[LineString], offset: float, across=(None,)):
     per distance in ``across`` (None: ``offset``) the points that far to their left and
     right, the length each station stands for). One pass for every distance: the stations
     are the same."""
-    mids, step = [], []
-    sides = [([], []) for _ in across]
-    for bit in bits:
-        if bit.length < offset:  # a corner clipped, or a crossing: no sever along a body
-            continue
-        n = max(1, int(np.ceil(bit.length / _STATION)))
-        at = (np.arange(n) + 0.5) * bit.length / n
-        before = shapely.line_interpolate_point(bit, np.maximum(at - 1e-3, 0))
-        after = shapely.line_interpolate_point(bit, np.minimum(at + 1e-3, bit.length))
-        t = shapely.get_coordinates(after) - shapely.get_coordinates(before)
-        t /= np.linalg.norm(t, axis=1, keepdims=True)
-        mid = shapely.get_coordinates(shapely.line_interpolate_point(bit, at))
-        mids += list(shapely.points(mid))
-        for (left, right), d in zip(sides, across):
-            normal = np.column_stack([-t[:, 1], t[:, 0]]) * (offset if d is None else d)
-            left += list(shapely.points(mid + normal))
-            right += list(shapely.points(mid - normal))
-        step += [bit.length / n] * n
-    points = lambda xs: np.array(xs, dtype=object)  # noqa: E731
-    return (points(mids), *[(points(left), points(right)) for left, right in sides], np.array(step))
+    bits = np.array([bit for bit in bits if bit.length >= offset], dtype=object)  # shorter: a clipped corner
+    length = shapely.length(bits)
+    n = np.maximum(1, np.ceil(length / _STATION)).astype(int)
+    of = np.repeat(np.arange(len(bits)), n)  # every bit's stations interpolated at once
+    at = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n) + 0.5) * length[of] / n[of]
+    line = bits[of]
+    before = shapely.line_interpolate_point(line, np.maximum(at - 1e-3, 0))
+    after = shapely.line_interpolate_point(line, np.minimum(at + 1e-3, length[of]))
+    t = shapely.get_coordinates(after) - shapely.get_coordinates(before)
+    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    mid = shapely.get_coordinates(shapely.line_interpolate_point(line, at))
+    sides = []
+    for d in across:
+        normal = np.column_stack([-t[:, 1], t[:, 0]]) * (offset if d is None else d)
+        sides.append((shapely.points(mid + normal), shapely.points(mid - normal)))
+    return (shapely.points(mid), *sides, (length / n)[of])
 
 
 def invalid_op(op: Op, reason: str, ops: dict[int, Op]) -> Problem:
