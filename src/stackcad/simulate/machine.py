@@ -87,16 +87,20 @@ class Machine:
         self.reach: dict[int, range] = {}  # sheets each cut or weld went through
         self.evaporated: dict[int, list[tuple[int, LineString]]] = defaultdict(list)  # release lines per sheet
         # what an op makes of its own path (its fusion strips, a release's zone and sliver, a
-        # heal's zone and keep-out below) depends on that path alone: kept per design, for the
-        # plans a compile weighs and their simulations, which run most ops alike
-        self._shapes = design_memo(list(sheet_maps), ("op shapes", process)) if sheet_maps else {}
+        # heal's zone and keep-out below), and a sheet's cells from its severs, depend on those
+        # alone: kept per design, for the plans a compile weighs and their simulations, which
+        # run most ops alike and cut most sheets alike
+        self._memo = design_memo(list(sheet_maps), ("simulation", process)) if sheet_maps else {}
+
+    def kept(self, key: tuple, make):
+        """``make()``, worked out once per design for what ``key`` names."""
+        if key not in self._memo:
+            self._memo[key] = make()
+        return self._memo[key]
 
     def _kept(self, what: str, ops: tuple[Op, ...], make):
-        """``make()``, worked out once per design for ops with the paths of ``ops``."""
-        key = (what, *((op.closed, op.side, tuple(op.points)) for op in ops))
-        if key not in self._shapes:
-            self._shapes[key] = make()
-        return self._shapes[key]
+        """``kept`` for what an op makes of the paths of ``ops``."""
+        return self.kept((what, *((op.closed, op.side, tuple(op.points)) for op in ops)), make)
 
     def run(self, op: Op, stage: Stage) -> str | None:
         """Apply ``op`` in ``stage``; if it cannot run, return why instead."""

@@ -36,6 +36,7 @@ class Design:
             shapes = _prepared(np.array([z for z, _ in zones], dtype=object))
             self.zones[m.index] = (shapes, [label for _, label in zones])
         self.bodies = sorted({r.label for m in sheet_maps for r in m.regions} - {None})
+        self._trees: dict[int, STRtree] = {}
 
     def labels_of(self, sheet: int, cores: np.ndarray) -> list[frozenset]:
         """The labels each cell (given by its core) holds: the zones it meets.
@@ -46,7 +47,9 @@ class Design:
         zones, labels = self.zones[sheet]
         found: list[dict] = [defaultdict(list) for _ in cores]
         if len(zones) and len(cores):
-            ci, zi = STRtree(zones).query(cores)
+            if sheet not in self._trees:
+                self._trees[sheet] = STRtree(zones)
+            ci, zi = self._trees[sheet].query(cores)
             real = _intersect(cores[ci], zones[zi])
             for c, z in zip(ci[real], zi[real]):
                 found[c][labels[z]].append(z)
@@ -105,20 +108,20 @@ class Partition:
 
     def __init__(self, machine: Machine, design: Design, sheets: list[int]):
         self.machine, self.design, self.sheets = machine, design, sorted(sheets)
-        sheet_of, geoms = [], []
+        sheet_of, geoms, cores, self.labels = [], [], [], []
         for s in self.sheets:
-            cells = _sheet_cells(machine, s)
+            # a sheet's cells, their cores and labels follow from its severs and void alone
+            key = ("sheet cells", s, tuple(shapely.to_wkb([line for _, line in machine.severs[s]]).tolist()),
+                   tuple(shapely.to_wkb(machine.void[s]).tolist()) if machine.void[s] else ())
+            cells, core, held = machine.kept(key, lambda s=s: _cells_of(machine, design, s))
             sheet_of += [s] * len(cells)
             geoms += list(cells)
+            cores += list(core)
+            self.labels += held
         self.sheet_of = np.array(sheet_of, dtype=int)
         self.geoms = np.array(geoms, dtype=object)
-        self.cores = _prepared(shapely.buffer(self.geoms, -_CORE))
+        self.cores = np.array(cores, dtype=object)
         self.trees = {s: self._tree(s) for s in self.sheets}
-        self.labels: list[frozenset] = [frozenset()] * len(self.geoms)
-        for s in self.sheets:
-            idx = self.trees[s][1]
-            for c, held in zip(idx, design.labels_of(s, self.cores[idx])):
-                self.labels[c] = held
         self.links = self._links()
         self.pieces, self.piece_of_cell = self._pieces()
         self.above, self.below = self._stacking()
@@ -216,6 +219,13 @@ class Partition:
                 return lifted
             lifted += free
             left -= {p.index for p in free}
+
+
+def _cells_of(machine: Machine, design: Design, sheet: int) -> tuple[np.ndarray, np.ndarray, list[frozenset]]:
+    """(cells, their cores, prepared, and the labels each holds) of ``sheet`` as the machine left it."""
+    cells = _sheet_cells(machine, sheet)
+    cores = _prepared(shapely.buffer(cells, -_CORE))
+    return cells, cores, design.labels_of(sheet, cores)
 
 
 def _prepared(geoms: np.ndarray) -> np.ndarray:

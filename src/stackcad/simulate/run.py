@@ -40,7 +40,7 @@ def simulate(
     """
     stages = sorted(stages, key=lambda s: s.index) or [Stage(0, [m.index for m in sheet_maps])]
     machine = Machine(sheet_maps, process)
-    design = Design(sheet_maps, process.kerf)
+    design = machine.kept(("design",), lambda: Design(sheet_maps, process.kerf))  # the same for every plan
     lifted: list[Lifted] = []
     known = {s.index for s in stages}
     by_id = {op.id: op for op in ops}
