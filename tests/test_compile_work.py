@@ -395,3 +395,30 @@ def test_op_points_are_rounded_as_python_rounds_them_ties_and_signs_included():
     assert all(type(v) is float for p in got[:3] for v in p)
     assert got == want
     assert [math.copysign(1, v) for p in got for v in p] == [math.copysign(1, v) for p in want for v in p]
+
+
+def test_the_simulator_s_kept_shapes_and_cells_never_carry_one_plan_into_another(monkeypatch):
+    """A design's simulations share what each op makes of its path and each sheet's cells
+    (``Machine.kept``): a plan simulated after others on the same maps comes out as it does
+    on fresh maps, and simulating it again cuts no sheet into cells anew."""
+    import stackcad.simulate.pieces as pieces
+
+    process = Process()
+    plans = []
+    for stages in ([[0, 1], [2]], "incremental"):
+        ops, stage_list, _ = plan(slider().sheet_maps(), process, stages=stages)
+        plans.append((ops, stage_list))
+    # the same plans, their releases dropped: they fail, stuck
+    plans += [([op for op in ops if op.kind != "release"], stage_list) for ops, stage_list in plans]
+
+    def told(outcome):
+        return [p.message for p in outcome.problems], [(p.labels, round(p.area, 6)) for p in outcome.pieces]
+
+    shared = slider().sheet_maps()
+    for ops, stage_list in plans:  # the plans' ops were made on other maps: the paths are what count
+        alone = told(simulate(slider().sheet_maps(), ops, stage_list, process))
+        assert told(simulate(shared, ops, stage_list, process)) == alone
+    cells = _counting(monkeypatch, pieces, "_sheet_cells")
+    for ops, stage_list in plans:
+        simulate(shared, ops, stage_list, process)
+    assert not cells
