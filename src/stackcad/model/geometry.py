@@ -196,14 +196,32 @@ def distances(points: np.ndarray, line: LineString) -> np.ndarray:
     """Each point's distance to ``line``; for a long line through a tree of its segments:
     GEOS alone measures every point against every segment (a sawtooth's release, sampled
     every 0.05 mm, took 20 ms that way)."""
-    c = np.asarray(line.coords)
-    if len(c) <= TREE_SEGMENTS:
+    if len(line.coords) <= TREE_SEGMENTS:
         return shapely.distance(points, line)
-    tree = STRtree(shapely.linestrings(np.stack([c[:-1], c[1:]], axis=1)))
-    (i, _), d = tree.query_nearest(points, return_distance=True, all_matches=False)
+    (i, _), d = STRtree(_segments(line)).query_nearest(points, return_distance=True, all_matches=False)
     out = np.empty(len(points))
     out[i] = d
     return out
+
+
+def nearest_within(line: LineString, points: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(indices, distances, nearest points of ``line``) of the ``points`` (an array of Points)
+    within ``reach`` of ``line``, in their order, through a tree of the line's segments (as
+    ``distances``: a heal's 2,500 stations beside a 1,500-vertex release took GEOS 10 ms);
+    each distance the least to any segment, as GEOS's to the line."""
+    segments = _segments(line)
+    (i, j), d = STRtree(segments).query_nearest(points, max_distance=2 * reach, return_distance=True,
+                                                all_matches=False)
+    keep = d <= reach
+    order = np.argsort(i[keep], kind="stable")
+    i, j, d = i[keep][order], j[keep][order], d[keep][order]
+    return i, d, shapely.get_point(shapely.shortest_line(segments[j], points[i]), 0)
+
+
+def _segments(line: LineString) -> np.ndarray:
+    """The straight segments of ``line``, each a LineString."""
+    c = shapely.get_coordinates(line)
+    return shapely.linestrings(np.stack([c[:-1], c[1:]], axis=1))
 
 
 def distances_past(coords: np.ndarray, line: LineString, within: float) -> np.ndarray:

@@ -13,7 +13,7 @@ from shapely.geometry import LineString, Point, Polygon, box
 from shapely.ops import substring
 
 from ..errors import fmt_point
-from ..model.geometry import distances_past
+from ..model.geometry import distances_past, nearest_within
 from ..model.sheetmap import SheetMap, design_memo
 from ..process.constants import Process
 from ..process.ops import KINDS, Op, Stage
@@ -239,7 +239,7 @@ class Machine:
             # a release whose kerf reaches the cut's kerf, on the side away from the sliver,
             # running beside it for a kerf's length at least (one crossing it widens nothing)
             stations = _stations(line, p.kerf, spacing) if stations is None else stations
-            close, gaps, nearest = _nearest_within(rel, stations, reach)
+            close, gaps, nearest = nearest_within(rel, stations, reach)
             sides = _sides_of(line, nearest)
             beside = [(float(g), stations[k]) for k, g, side in zip(close.tolist(), gaps, sides) if side == other]
             if len(beside) * spacing < 2 * p.kerf:
@@ -349,23 +349,6 @@ def _stations(line: LineString, end: float, spacing: float = 0.5) -> np.ndarray:
     k = np.clip(np.searchsorted(run, at, side="right") - 1, 0, len(step) - 1)
     frac = (at - run[k]) / np.where(run[k + 1] > run[k], run[k + 1] - run[k], 1.0)
     return shapely.points(c[k] + np.clip(frac, 0.0, 1.0)[:, None] * step[k])
-
-
-def _nearest_within(line: LineString, points: np.ndarray, reach: float):
-    """(indices, distances, nearest points of ``line``) of the ``points`` within ``reach`` of
-    ``line``, in their order: asked of a tree of the line's segments (GEOS alone measures
-    every point against every segment: a heal's 2,500 stations beside a 1,500-vertex release
-    took 10 ms), each point's distance the least to any segment, as GEOS's to the line."""
-    c = shapely.get_coordinates(line)
-    segments = shapely.linestrings(np.stack([c[:-1], c[1:]], axis=1))
-    (i, j), d = STRtree(segments).query_nearest(
-        points, max_distance=2 * reach, return_distance=True, all_matches=False
-    )
-    keep = d <= reach
-    i, j, d = i[keep], j[keep], d[keep]
-    order = np.argsort(i, kind="stable")
-    i, j, d = i[order], j[order], d[order]
-    return i, d, shapely.get_point(shapely.shortest_line(segments[j], points[i]), 0)
 
 
 def _nearest(line, p):
