@@ -16,7 +16,7 @@ from lidmodels import perforated, slider
 
 import stackcad.plan.arrangement as arrangement
 import stackcad.plan.stages as stages_mod
-from stackcad.model.geometry import distances
+from stackcad.model.geometry import distances, interpolated
 from stackcad.model.sheetmap import SheetMap
 from stackcad.plan.stages import _idle_releases, plan
 from stackcad.process.constants import Process
@@ -174,6 +174,24 @@ def test_distances_agree_with_geos(vertices):
     line = LineString(np.c_[t * np.cos(t), t * np.sin(t)] + rng.normal(scale=0.05, size=(vertices, 2)))
     points = shapely.points(rng.uniform(-20, 20, size=(500, 2)))
     assert distances(points, line) == pytest.approx(shapely.distance(points, line), abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_points_along_a_line_are_geos_s_to_the_last_bit(seed):
+    # zero-length segments, a closed line, scales from microns to metres, and the distances
+    # at every vertex and one ulp either side of it, where the segment a point lies on changes
+    rng = np.random.default_rng(seed)
+    for scale in (1e-3, 1.0, 300.0):
+        pts = np.cumsum(rng.normal(scale=scale, size=(40, 2)), axis=0)
+        pts[7] = pts[6]
+        for line in (LineString(pts), LineString(np.vstack([pts, pts[:1]]))):
+            c = shapely.get_coordinates(line)
+            step = np.diff(c, axis=0)
+            vertices = np.concatenate([[0.0], np.cumsum(np.sqrt(step[:, 0] ** 2 + step[:, 1] ** 2))])
+            at = np.concatenate([rng.uniform(0, line.length, 200), [0.0, line.length, 2 * line.length], vertices,
+                                 np.nextafter(vertices, 0.0), np.nextafter(vertices, np.inf)])
+            geos = shapely.get_coordinates(shapely.line_interpolate_point(line, at))
+            assert np.array_equal(interpolated(line, at), geos)
 
 
 def _widest_gap_by_brute_force(release, parent, reach, step=0.05):

@@ -238,3 +238,29 @@ def distances_past(coords: np.ndarray, line: LineString, within: float) -> np.nd
     if todo.any():
         out[todo] = distances(shapely.points(coords[todo]), line)
     return out
+
+
+def interpolated(line: LineString, at) -> np.ndarray:
+    """The points ``at`` (distances from the start, >= 0) along ``line`` as an (n, 2) array,
+    to the last bit what GEOS's ``line_interpolate_point`` gives: the first segment that
+    reaches past the distance, its start moved by the fraction of it. GEOS walks the line
+    from its start for every point; this measures it once."""
+    c = shapely.get_coordinates(line)
+    at = np.asarray(at, dtype=float)
+    out = np.empty((len(at), 2))
+    if len(c) < 2:
+        out[:] = c[0] if len(c) else np.nan
+        return out
+    d = c[1:] - c[:-1]
+    seg = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+    before = np.concatenate([[0.0], np.cumsum(seg)])  # summed in order, as GEOS sums
+    k = np.searchsorted(before[1:], at, side="right")
+    end = k >= len(seg)
+    out[end] = c[-1]
+    k, s = k[~end], at[~end]
+    frac = (s - before[k]) / seg[k]
+    p = d[k] * frac[:, None] + c[k]
+    p[frac >= 1.0] = c[k + 1][frac >= 1.0]
+    p[(frac <= 0.0) | (s <= 0.0)] = c[k][(frac <= 0.0) | (s <= 0.0)]
+    out[~end] = p
+    return out

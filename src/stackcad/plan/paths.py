@@ -13,7 +13,7 @@ import shapely.prepared
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import polylabel, substring
 
-from ..model.geometry import distances_past, polygons
+from ..model.geometry import distances_past, interpolated, polygons
 from ..process.constants import Process
 from ..process.ops import Op
 
@@ -178,7 +178,7 @@ def sliver_spurs(release: LineString, parent: LineString, kerf: float) -> LineSt
     ks = np.flatnonzero(far)
     if len(ks):  # all at once: a ring's far points can run to hundreds
         q, s = par[ks], at[ks]
-        v = shapely.get_coordinates(shapely.line_interpolate_point(release, s))
+        v = interpolated(release, s)
         tips = q + (v - q) * (0.9 * kerf / np.linalg.norm(v - q, axis=1))[:, None]
         # as Python floats: a ring's hundreds are sorted and run through below
         spurs += [(d, tuple(a), tuple(b)) for d, a, b in zip(s.tolist(), v.tolist(), tips.tolist())]
@@ -317,14 +317,12 @@ def side_points(line: LineString, d: float, stations: int = 5) -> tuple[list[Poi
     (away from its ends, where another path may turn off)."""
     left, right = [], []
     L = line.length
-    for k in range(stations):
-        s = L * (k + 0.5) / stations
-        a = line.interpolate(max(s - 1e-3, 0.0))
-        b = line.interpolate(min(s + 1e-3, L))
-        tx, ty = b.x - a.x, b.y - a.y
+    at = [L * (k + 0.5) / stations for k in range(stations)]
+    a, b, m = np.split(interpolated(line, [max(s - 1e-3, 0.0) for s in at] + [min(s + 1e-3, L) for s in at] + at), 3)
+    for (ax, ay), (bx, by), (mx, my) in zip(a.tolist(), b.tolist(), m.tolist()):
+        tx, ty = bx - ax, by - ay
         norm = math.hypot(tx, ty) or 1.0
         nx, ny = -ty / norm, tx / norm
-        m = line.interpolate(s)
-        left.append(Point(m.x + d * nx, m.y + d * ny))
-        right.append(Point(m.x - d * nx, m.y - d * ny))
-    return left, right
+        left.append((mx + d * nx, my + d * ny))
+        right.append((mx - d * nx, my - d * ny))
+    return shapely.points(left).tolist(), shapely.points(right).tolist()

@@ -13,7 +13,7 @@ from shapely.geometry import LineString, Point, Polygon, box
 from shapely.ops import substring
 
 from ..errors import fmt_point
-from ..model.geometry import distances_past, nearest_within
+from ..model.geometry import distances_past, interpolated, nearest_within
 from ..model.sheetmap import SheetMap, design_memo
 from ..process.constants import Process
 from ..process.ops import KINDS, Op, Stage
@@ -341,14 +341,7 @@ def _stations(line: LineString, end: float, spacing: float = 0.5) -> np.ndarray:
         return np.array([line.interpolate(0.5, normalized=True)], dtype=object)
     n = max(1, int(usable / spacing))
     start = 0.0 if line.is_closed else end
-    at = start + usable * (np.arange(n) + 0.5) / n
-    # interpolated in numpy: GEOS walks the line from its start for every point
-    c = shapely.get_coordinates(line)
-    step = np.diff(c, axis=0)
-    run = np.concatenate([[0.0], np.cumsum(np.sqrt(step[:, 0] ** 2 + step[:, 1] ** 2))])
-    k = np.clip(np.searchsorted(run, at, side="right") - 1, 0, len(step) - 1)
-    frac = (at - run[k]) / np.where(run[k + 1] > run[k], run[k + 1] - run[k], 1.0)
-    return shapely.points(c[k] + np.clip(frac, 0.0, 1.0)[:, None] * step[k])
+    return shapely.points(interpolated(line, start + usable * (np.arange(n) + 0.5) / n))
 
 
 def _nearest(line, p):
@@ -494,8 +487,7 @@ def _sides_of(line: LineString, points: np.ndarray) -> list[str | None]:
         return out
     s = shapely.line_locate_point(line, points[off])
     d = min(1e-3, line.length / 2)
-    a = shapely.get_coordinates(shapely.line_interpolate_point(line, np.maximum(s - d, 0.0)))
-    b = shapely.get_coordinates(shapely.line_interpolate_point(line, np.minimum(s + d, line.length)))
+    a, b = np.split(interpolated(line, np.concatenate([np.maximum(s - d, 0.0), np.minimum(s + d, line.length)])), 2)
     q = shapely.get_coordinates(points[off])
     cross = (b[:, 0] - a[:, 0]) * (q[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (q[:, 0] - a[:, 0])
     for k, c in zip(off.tolist(), cross.tolist()):
@@ -519,14 +511,13 @@ def _side_samples(line: LineString, side: str, d: float, stations: int = 5) -> l
     """Points ``d`` to ``side`` of ``line`` at ``stations`` places along it, away from its ends."""
     sign = 1.0 if side == "left" else -1.0
     out = []
-    for k in range(stations):
-        s = line.length * (k + 0.5) / stations
-        a = line.interpolate(max(s - 1e-3, 0.0))
-        b = line.interpolate(min(s + 1e-3, line.length))
-        tx, ty = b.x - a.x, b.y - a.y
+    at = [line.length * (k + 0.5) / stations for k in range(stations)]
+    ends = [max(s - 1e-3, 0.0) for s in at] + [min(s + 1e-3, line.length) for s in at]
+    a, b, m = np.split(interpolated(line, ends + at), 3)
+    for (ax, ay), (bx, by), (mx, my) in zip(a.tolist(), b.tolist(), m.tolist()):
+        tx, ty = bx - ax, by - ay
         norm = float(np.hypot(tx, ty)) or 1.0
-        m = line.interpolate(s)
-        out.append(Point(m.x - sign * d * ty / norm, m.y + sign * d * tx / norm))
+        out.append(Point(mx - sign * d * ty / norm, my + sign * d * tx / norm))
     return out
 
 
