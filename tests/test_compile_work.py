@@ -16,7 +16,7 @@ from lidmodels import perforated, slider
 
 import stackcad.plan.arrangement as arrangement
 import stackcad.plan.stages as stages_mod
-from stackcad.model.geometry import distances, interpolated
+from stackcad.model.geometry import distances, interpolated, tangent_stations
 from stackcad.model.sheetmap import SheetMap
 from stackcad.plan.stages import _idle_releases, plan
 from stackcad.process.constants import Process
@@ -192,6 +192,11 @@ def test_points_along_a_line_are_geos_s_to_the_last_bit(seed):
                                  np.nextafter(vertices, 0.0), np.nextafter(vertices, np.inf)])
             geos = shapely.get_coordinates(shapely.line_interpolate_point(line, at))
             assert np.array_equal(interpolated(line, at), geos)
+            before, after, mid = tangent_stations(line, at[:200], 0.01)
+            ends = np.maximum(at[:200] - 0.01, 0), np.minimum(at[:200] + 0.01, line.length)
+            for got, where in zip((before, after), ends):
+                assert np.array_equal(got, shapely.get_coordinates(shapely.line_interpolate_point(line, where)))
+            assert np.array_equal(mid, geos[:200])
 
 
 def _widest_gap_by_brute_force(release, parent, reach, step=0.05):

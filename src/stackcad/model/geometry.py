@@ -260,7 +260,16 @@ def interpolated(line: LineString, at) -> np.ndarray:
     k, s = k[~end], at[~end]
     frac = (s - before[k]) / seg[k]
     p = d[k] * frac[:, None] + c[k]
-    p[frac >= 1.0] = c[k + 1][frac >= 1.0]
-    p[(frac <= 0.0) | (s <= 0.0)] = c[k][(frac <= 0.0) | (s <= 0.0)]
+    past, start = frac >= 1.0, (frac <= 0.0) | (s <= 0.0)  # GEOS takes the vertex itself
+    p[past], p[start] = c[k + 1][past], c[k][start]
     out[~end] = p
     return out
+
+
+def tangent_stations(line: LineString, at, step: float = 1e-3) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(before, after, mid): ``interpolated`` at ``step`` before each of ``at`` and after it
+    (within the line's ends), and at it; ``after - before`` is the line's direction there."""
+    at = np.asarray(at, dtype=float)
+    ends = [np.maximum(at - step, 0.0), np.minimum(at + step, line.length), at]
+    before, after, mid = np.split(interpolated(line, np.concatenate(ends)), 3)
+    return before, after, mid

@@ -13,7 +13,7 @@ import shapely.prepared
 from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import polylabel, substring
 
-from ..model.geometry import distances_past, interpolated, polygons
+from ..model.geometry import distances_past, interpolated, polygons, tangent_stations
 from ..process.constants import Process
 from ..process.ops import Op
 
@@ -316,9 +316,7 @@ def side_points(line: LineString, d: float, stations: int = 5) -> tuple[list[Poi
     """Points ``d`` to the left and to the right of ``line``, at ``stations`` places along it
     (away from its ends, where another path may turn off)."""
     left, right = [], []
-    L = line.length
-    at = [L * (k + 0.5) / stations for k in range(stations)]
-    a, b, m = np.split(interpolated(line, [max(s - 1e-3, 0.0) for s in at] + [min(s + 1e-3, L) for s in at] + at), 3)
+    a, b, m = tangent_stations(line, [line.length * (k + 0.5) / stations for k in range(stations)])
     for (ax, ay), (bx, by), (mx, my) in zip(a.tolist(), b.tolist(), m.tolist()):
         tx, ty = bx - ax, by - ay
         norm = math.hypot(tx, ty) or 1.0

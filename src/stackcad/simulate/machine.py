@@ -13,7 +13,7 @@ from shapely.geometry import LineString, Point, Polygon, box
 from shapely.ops import substring
 
 from ..errors import fmt_point
-from ..model.geometry import distances_past, interpolated, nearest_within
+from ..model.geometry import distances_past, interpolated, nearest_within, tangent_stations
 from ..model.sheetmap import SheetMap, design_memo
 from ..process.constants import Process
 from ..process.ops import KINDS, Op, Stage
@@ -487,7 +487,7 @@ def _sides_of(line: LineString, points: np.ndarray) -> list[str | None]:
         return out
     s = shapely.line_locate_point(line, points[off])
     d = min(1e-3, line.length / 2)
-    a, b = np.split(interpolated(line, np.concatenate([np.maximum(s - d, 0.0), np.minimum(s + d, line.length)])), 2)
+    a, b, _ = tangent_stations(line, s, d)
     q = shapely.get_coordinates(points[off])
     cross = (b[:, 0] - a[:, 0]) * (q[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (q[:, 0] - a[:, 0])
     for k, c in zip(off.tolist(), cross.tolist()):
@@ -511,9 +511,7 @@ def _side_samples(line: LineString, side: str, d: float, stations: int = 5) -> l
     """Points ``d`` to ``side`` of ``line`` at ``stations`` places along it, away from its ends."""
     sign = 1.0 if side == "left" else -1.0
     out = []
-    at = [line.length * (k + 0.5) / stations for k in range(stations)]
-    ends = [max(s - 1e-3, 0.0) for s in at] + [min(s + 1e-3, line.length) for s in at]
-    a, b, m = np.split(interpolated(line, ends + at), 3)
+    a, b, m = tangent_stations(line, [line.length * (k + 0.5) / stations for k in range(stations)])
     for (ax, ay), (bx, by), (mx, my) in zip(a.tolist(), b.tolist(), m.tolist()):
         tx, ty = bx - ax, by - ay
         norm = float(np.hypot(tx, ty)) or 1.0

@@ -16,7 +16,7 @@ import shapely
 from shapely.geometry import LineString, Point
 
 from ..errors import fmt_point
-from ..model.geometry import interpolated
+from ..model.geometry import tangent_stations
 from ..model.sheetmap import SheetMap
 from ..process.ops import Op
 from .machine import Machine
@@ -59,7 +59,7 @@ def _trimmed(line: LineString, side: str, half: float, sheet_map: SheetMap, heal
     line = _from_lowest(line)  # the same stations however path ordering turned or reversed it
     n = max(int(line.length / STATION), 1)
     at = line.length * (np.arange(n) + 0.5) / n
-    a, b, m = np.split(interpolated(line, np.concatenate([np.maximum(at - 1e-3, 0.0), np.minimum(at + 1e-3, line.length), at])), 3)
+    a, b, m = tangent_stations(line, at)
     t = b - a
     t /= np.maximum(np.hypot(t[:, 0], t[:, 1]), 1e-12)[:, None]
     sign = 1.0 if side == "left" else -1.0
